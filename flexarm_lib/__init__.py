@@ -1,0 +1,21 @@
+"""flexarm_lib: sliding mode vibration control of a single-link flexible arm.
+
+The helper library of the course built around "Vibration control of a single-link flexible arm
+subjected to disturbances" (see ``../shared/paper``). Each module is one box of the data flow:
+parameters -> modes -> models -> controllers -> simulator -> metrics -> plots / widgets.
+"""
+from .parameters import (ArmParameters, ParameterError, available_parameter_sets,
+                         load_controller_settings, load_parameters)
+from .modes import (ModeSet, calibrate_hub_inertia, characteristic_function,
+                    characteristic_roots, clamped_free_roots, fem_frequencies, hub_beam_modes,
+                    pinned_free_roots, rayleigh_quotient)
+from .models import (ArmModel, arm_model, control_model, flexible_frequency_response,
+                     participation)
+
+__all__ = [
+    "ArmParameters", "ParameterError", "available_parameter_sets", "load_controller_settings",
+    "load_parameters", "ModeSet", "calibrate_hub_inertia", "characteristic_function",
+    "characteristic_roots", "clamped_free_roots", "fem_frequencies", "hub_beam_modes",
+    "pinned_free_roots", "rayleigh_quotient", "ArmModel", "arm_model", "control_model",
+    "flexible_frequency_response", "participation",
+]

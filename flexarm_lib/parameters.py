@@ -1,0 +1,212 @@
+"""Physical parameters of the hub-beam arm (the paper's Table 1), loaded and validated.
+
+Every parameter set lives in ``data/<name>.json``; each entry carries its value, its SI unit and
+its source. :func:`load_parameters` checks all of them and returns a frozen
+:class:`ArmParameters`. A copy made with :func:`dataclasses.replace` is validated again, so an
+invalid arm cannot exist in memory.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+DATA_DIR = Path(__file__).resolve().parent.parent / "data"
+
+#: field name -> (SI unit expected in the JSON file, plain description)
+FIELDS: dict[str, tuple[str, str]] = {
+    "length": ("m", "link length l"),
+    "thickness": ("m", "link thickness"),
+    "width": ("m", "link width b"),
+    "mass_per_length": ("kg/m", "mass per unit length rho*A"),
+    "youngs_modulus": ("Pa", "Young's modulus E"),
+    "hub_inertia": ("kg m^2", "hub moment of inertia I_h"),
+    "zeta1": ("1", "first-mode damping ratio zeta_1"),
+    "omega1": ("rad/s", "first-mode natural frequency omega_1 (identified)"),
+}
+
+
+class ParameterError(ValueError):
+    """A parameter set is missing a field, or a value is outside its allowed range."""
+
+
+def _check_number(name: str, value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(f"{where}: '{name}' must be a number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ParameterError(f"{where}: '{name}' must be finite, got {value!r}")
+    return value
+
+
+@dataclasses.dataclass(frozen=True)
+class ArmParameters:
+    """Geometry, material and identified modal data of the single-link arm (SI units).
+
+    Parameters
+    ----------
+    length : float
+        Link length l [m], > 0.
+    thickness : float
+        Link thickness h [m], > 0 and not larger than the width.
+    width : float
+        Link width b [m], > 0.
+    mass_per_length : float
+        rho*A [kg/m], > 0.
+    youngs_modulus : float
+        E [Pa], > 0.
+    hub_inertia : float
+        I_h [kg m^2], >= 0 (0 is the pinned limit).
+    zeta1 : float
+        Identified first-mode damping ratio, in [0, 1).
+    omega1 : float
+        Identified first-mode natural frequency [rad/s], > 0. Used by the control model (3).
+    name : str
+        Label of the set (file name without ``.json`` by default).
+    """
+
+    length: float
+    thickness: float
+    width: float
+    mass_per_length: float
+    youngs_modulus: float
+    hub_inertia: float
+    zeta1: float
+    omega1: float
+    name: str = "custom"
+
+    def __post_init__(self) -> None:
+        where = f"parameter set '{self.name}'"
+        for field in FIELDS:
+            object.__setattr__(self, field, _check_number(field, getattr(self, field), where))
+        positive = ("length", "thickness", "width", "mass_per_length", "youngs_modulus", "omega1")
+        for field in positive:
+            if getattr(self, field) <= 0:
+                raise ParameterError(
+                    f"{where}: '{field}' ({FIELDS[field][1]}) must be > 0 "
+                    f"[{FIELDS[field][0]}], got {getattr(self, field)!r}")
+        if self.hub_inertia < 0:
+            raise ParameterError(
+                f"{where}: 'hub_inertia' must be >= 0 [kg m^2] (0 is the pinned limit), "
+                f"got {self.hub_inertia!r}")
+        if not 0 <= self.zeta1 < 1:
+            raise ParameterError(f"{where}: 'zeta1' must be in [0, 1), got {self.zeta1!r}")
+        if self.thickness > self.width:
+            raise ParameterError(
+                f"{where}: 'thickness' ({self.thickness} m) must not exceed 'width' "
+                f"({self.width} m): the beam bends about its weak axis")
+
+    # -- derived quantities ------------------------------------------------------------------
+    @property
+    def second_moment(self) -> float:
+        """Second moment of area of the rectangular section, b h^3 / 12 [m^4]."""
+        return self.width * self.thickness**3 / 12.0
+
+    @property
+    def flexural_rigidity(self) -> float:
+        """EI [N m^2]."""
+        return self.youngs_modulus * self.second_moment
+
+    @property
+    def beam_inertia(self) -> float:
+        """Inertia of the link about the hub axis, rho A l^3 / 3 [kg m^2]."""
+        return self.mass_per_length * self.length**3 / 3.0
+
+    @property
+    def total_inertia(self) -> float:
+        """I_t = I_h + rho A l^3 / 3 [kg m^2], the I_t of (2)-(3)."""
+        return self.hub_inertia + self.beam_inertia
+
+    @property
+    def inertia_ratio(self) -> float:
+        """Dimensionless hub inertia I_h / (rho A l^3) of the characteristic equation."""
+        return self.hub_inertia / (self.mass_per_length * self.length**3)
+
+    @property
+    def frequency_scale(self) -> float:
+        """sqrt(EI / (rho A l^4)) [rad/s]: omega_i = (beta_i l)^2 times this."""
+        return math.sqrt(self.flexural_rigidity / (self.mass_per_length * self.length**4))
+
+
+def _resolve(name: str | Path) -> Path:
+    path = Path(name)
+    if path.suffix == ".json" or path.exists():
+        return path
+    return DATA_DIR / f"{name}.json"
+
+
+def available_parameter_sets() -> list[str]:
+    """Names of the parameter sets under ``data/`` (files with a ``parameters`` block)."""
+    names = []
+    for path in sorted(DATA_DIR.glob("*.json")):
+        try:
+            if "parameters" in json.loads(path.read_text()):
+                names.append(path.stem)
+        except (OSError, json.JSONDecodeError):
+            continue
+    return names
+
+
+def load_parameters(name: str | Path = "table1") -> ArmParameters:
+    """Load and validate a parameter set.
+
+    Parameters
+    ----------
+    name : str or path
+        A name under ``data/`` (``"table1"``, ``"table1_calibrated"``) or a path to a JSON file
+        of the same form: ``{"parameters": {field: {"value": v, "unit": u, ...}, ...}}``.
+
+    Returns
+    -------
+    ArmParameters
+
+    Raises
+    ------
+    ParameterError
+        Naming the file and the field: missing file or field, unknown field, a value that is
+        not a finite number, a wrong unit, or a value outside its range.
+    """
+    path = _resolve(name)
+    if not path.exists():
+        raise ParameterError(
+            f"no parameter file {path}; available sets: {', '.join(available_parameter_sets())}")
+    try:
+        raw = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise ParameterError(f"{path}: not valid JSON ({exc})") from None
+    block = raw.get("parameters") if isinstance(raw, dict) else None
+    if not isinstance(block, dict):
+        raise ParameterError(f"{path}: expected a 'parameters' object")
+    unknown = sorted(set(block) - set(FIELDS))
+    if unknown:
+        raise ParameterError(f"{path}: unknown field(s) {unknown}; allowed: {sorted(FIELDS)}")
+    values: dict[str, float] = {}
+    for field, (unit, description) in FIELDS.items():
+        if field not in block:
+            raise ParameterError(f"{path}: missing field '{field}' ({description}, in {unit})")
+        entry = block[field]
+        if not isinstance(entry, dict) or "value" not in entry:
+            raise ParameterError(f"{path}: field '{field}' must be an object with 'value' and 'unit'")
+        if entry.get("unit") != unit:
+            raise ParameterError(
+                f"{path}: field '{field}' has unit {entry.get('unit')!r}; expected {unit!r}")
+        values[field] = _check_number(field, entry["value"], str(path))
+    try:
+        return ArmParameters(**values, name=raw.get("name", path.stem))
+    except ParameterError as exc:
+        raise ParameterError(f"{path}: {exc}") from None
+
+
+def load_controller_settings(name: str | Path = "table1") -> dict[str, float]:
+    """The controller block of a parameter file (``k`` [N m], ``c`` [-], ``delta`` [s])."""
+    path = _resolve(name)
+    raw = json.loads(path.read_text())
+    block = raw.get("controller", {})
+    out = {}
+    for key in ("k", "c", "delta"):
+        if key not in block:
+            raise ParameterError(f"{path}: controller block is missing '{key}'")
+        out[key] = _check_number(key, block[key]["value"], str(path))
+    return out
