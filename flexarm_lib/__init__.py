@@ -7,15 +7,18 @@ parameters -> modes -> models -> controllers -> simulator -> metrics -> plots / 
 from .parameters import (ArmParameters, ParameterError, available_parameter_sets,
                          load_controller_settings, load_parameters)
 from .modes import (ModeSet, calibrate_hub_inertia, characteristic_function,
-                    characteristic_roots, clamped_free_roots, fem_frequencies, hub_beam_modes,
+                    characteristic_roots, clamped_free_roots, fem_frequencies, frequencies_vs_hub_inertia,
+                    hub_beam_modes,
                     pinned_free_roots, rayleigh_quotient)
+from .audit import STEEL_DENSITY, audit_table1
 from .models import (ArmModel, arm_model, control_model, flexible_frequency_response,
                      participation)
 
 __all__ = [
     "ArmParameters", "ParameterError", "available_parameter_sets", "load_controller_settings",
     "load_parameters", "ModeSet", "calibrate_hub_inertia", "characteristic_function",
-    "characteristic_roots", "clamped_free_roots", "fem_frequencies", "hub_beam_modes",
+    "characteristic_roots", "clamped_free_roots", "fem_frequencies",
+    "frequencies_vs_hub_inertia", "hub_beam_modes",
     "pinned_free_roots", "rayleigh_quotient", "ArmModel", "arm_model", "control_model",
-    "flexible_frequency_response", "participation",
+    "flexible_frequency_response", "participation", "audit_table1", "STEEL_DENSITY",
 ]

@@ -347,3 +347,13 @@ def calibrate_hub_inertia(params: ArmParameters, omega1: float | None = None) ->
     ratio = max(num / den, 0.0)
     hub = ratio * params.mass_per_length * params.length**3
     return dataclasses.replace(params, hub_inertia=hub, name=f"{params.name}_calibrated")
+
+
+def frequencies_vs_hub_inertia(params: ArmParameters, hub_inertias, n_modes: int = 3) -> np.ndarray:
+    """omega_i [rad/s] for each hub inertia in ``hub_inertias`` [kg m^2]; shape (len, n_modes)."""
+    hub = np.asarray(hub_inertias, dtype=float)
+    if np.any(~np.isfinite(hub)) or np.any(hub < 0):
+        raise ParameterError("hub_inertias must be finite and >= 0 [kg m^2]")
+    scale = params.mass_per_length * params.length**3
+    return np.array([characteristic_roots(h / scale, n_modes) for h in hub]) ** 2 \
+        * params.frequency_scale

@@ -1,0 +1,54 @@
+"""Command line: ``python -m flexarm_lib {calibrate,reproduce} ...``."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from . import parameters
+from .modes import calibrate_hub_inertia
+
+
+def _calibrate(args) -> int:
+    base = parameters.load_parameters(args.source)
+    target = base.omega1 if args.omega1 is None else args.omega1
+    cal = calibrate_hub_inertia(base, target)
+    src = parameters._resolve(args.source)
+    raw = json.loads(src.read_text())
+    raw["name"] = f"{base.name}_calibrated"
+    raw["description"] = (f"{base.name} with the hub inertia calibrated so that the hub-beam "
+                          f"eigenproblem gives omega_1 = {target} rad/s; every other entry as in "
+                          f"{src.name}.")
+    raw["source"] = f"{src.name}; hub_inertia from flexarm_lib.calibrate_hub_inertia"
+    raw["parameters"]["hub_inertia"] = {
+        "value": round(cal.hub_inertia, 12), "unit": "kg m^2",
+        "source": (f"calibrated: flexarm_lib.calibrate_hub_inertia(load_parameters('{base.name}')) "
+                   f"solves the characteristic equation for I_h at lambda_1 = "
+                   f"sqrt(omega_1 / sqrt(EI/(rho A l^4))); the value in {src.name} is "
+                   f"{base.hub_inertia} kg m^2. Regenerate with `python -m flexarm_lib calibrate`.")}
+    out = parameters.DATA_DIR / f"{base.name}_calibrated.json" if args.out is None else args.out
+    with open(out, "w") as fh:
+        json.dump(raw, fh, indent=2)
+        fh.write("\n")
+    print(f"wrote {out}: hub_inertia = {cal.hub_inertia:.6e} kg m^2")
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m flexarm_lib")
+    sub = parser.add_subparsers(dest="command", required=True)
+    cal = sub.add_parser("calibrate", help="write the hub-inertia-calibrated parameter set")
+    cal.add_argument("--source", default="table1")
+    cal.add_argument("--omega1", type=float, default=None, help="target omega_1 [rad/s]")
+    cal.add_argument("--out", default=None)
+    cal.set_defaults(func=_calibrate)
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except parameters.ParameterError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,92 @@
+"""Figures of the course. Each function draws on a given (or new) Axes and returns the artists
+it made, so that widgets can update them in place."""
+from __future__ import annotations
+
+import numpy as np
+import matplotlib.pyplot as plt
+
+from .modes import (ModeSet, characteristic_function, clamped_free_roots,
+                    frequencies_vs_hub_inertia, pinned_free_roots)
+from .models import ArmModel, flexible_frequency_response
+from .parameters import ArmParameters
+
+
+def _axes(ax, figsize=(6, 3.5)):
+    if ax is None:
+        _, ax = plt.subplots(figsize=figsize, layout="constrained")
+    return ax
+
+
+def plot_characteristic(ratio: float, roots=None, lam_max: float = 12.0, ax=None):
+    """The scaled characteristic function of :func:`~flexarm_lib.modes.characteristic_function`
+    against lambda = beta l, with its roots marked."""
+    ax = _axes(ax)
+    lam = np.linspace(0.05, lam_max, 1200)
+    ax.plot(lam, characteristic_function(lam, ratio), lw=1.5, label=f"r = {ratio:.3g}")
+    ax.axhline(0, color="k", lw=0.6)
+    if roots is not None:
+        ax.plot(roots, np.zeros_like(roots), "o", color="C3", label="roots")
+    ax.set_xlabel(r"$\lambda = \beta l$")
+    ax.set_ylabel("scaled characteristic function")
+    ax.legend(loc="upper right")
+    return ax
+
+
+def plot_mode_shapes(modes: ModeSet, ax=None, n_points: int = 200):
+    """phi_i(x) of the flexible modes, normalised as in (2); returns (ax, lines)."""
+    ax = _axes(ax)
+    x = np.linspace(0, modes.params.length, n_points)
+    shapes = modes.shape(x)
+    lines = [ax.plot(x, shapes[i], lw=1.8,
+                     label=rf"$\phi_{i + 1}$, {modes.frequency_hz[i]:.2f} Hz")[0]
+             for i in range(modes.n_modes)]
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xlabel("x [m] (hub at 0)")
+    ax.set_ylabel(r"$\phi_i(x)$")
+    ax.legend(loc="best", fontsize=8)
+    return ax, lines
+
+
+def plot_frequency_vs_hub(params: ArmParameters, n_modes: int = 3, ax=None, marks=None):
+    """omega_i against the hub inertia (log axis) between the clamped and pinned limits.
+
+    Parameters
+    ----------
+    marks : dict, optional
+        label -> hub inertia [kg m^2] to mark with a vertical line (e.g. printed, calibrated).
+    """
+    ax = _axes(ax, (6.5, 4))
+    scale = params.mass_per_length * params.length**3
+    hub = np.logspace(-4, 3, 200) * scale
+    w = frequencies_vs_hub_inertia(params, hub, n_modes)
+    wc = clamped_free_roots(n_modes) ** 2 * params.frequency_scale
+    wp = pinned_free_roots(n_modes) ** 2 * params.frequency_scale
+    for i in range(n_modes):
+        ax.semilogx(hub, w[:, i], color=f"C{i}", lw=1.8, label=rf"$\omega_{i + 1}$")
+        ax.axhline(wc[i], color=f"C{i}", ls=":", lw=0.8)
+        ax.axhline(wp[i], color=f"C{i}", ls="--", lw=0.8)
+    for j, (label, value) in enumerate((marks or {}).items()):
+        ax.axvline(value, color="0.3", ls="-.", lw=0.8)
+        ax.annotate(label, (value, ax.get_ylim()[1] * (0.9 - 0.08 * j)), fontsize=8,
+                    xytext=(3, 0), textcoords="offset points")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"hub inertia $I_h$ [kg m$^2$]")
+    ax.set_ylabel(r"$\omega_i$ [rad/s]")
+    ax.set_title("dashed: pinned-free limit, dotted: clamped-free limit", fontsize=9)
+    ax.legend(loc="lower left")
+    return ax
+
+
+def plot_flexible_response(models: dict[str, ArmModel], omega=None, output: str = "tip", ax=None):
+    """Magnitude of the flexible part of the torque-to-output response for several models."""
+    ax = _axes(ax, (6.5, 3.8))
+    if omega is None:
+        omega = np.logspace(0, 3.5, 2000)
+    for label, model in models.items():
+        resp = flexible_frequency_response(model, omega, output)
+        ax.loglog(omega, np.abs(resp), lw=1.5, label=label)
+    ax.set_xlabel(r"$\omega$ [rad/s]")
+    unit = "m/(N m)" if output == "tip" else "rad/(N m)"
+    ax.set_ylabel(f"|flexible {output} / torque| [{unit}]")
+    ax.legend(loc="lower left", fontsize=8)
+    return ax
