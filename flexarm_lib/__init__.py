@@ -22,3 +22,14 @@ __all__ = [
     "pinned_free_roots", "rayleigh_quotient", "ArmModel", "arm_model", "control_model",
     "flexible_frequency_response", "participation", "audit_table1", "STEEL_DENSITY",
 ]
+from .controllers import (SMC, SMCDE, ControllerError, SlidingSurface, extrapolation_weights,
+                          switching)
+from .disturbances import (Disturbance, DisturbanceError, as_disturbance, sine_disturbance,
+                           step_disturbance)
+from .simulator import SimulationError, SimulationResult, simulate
+from .metrics import compute_metrics
+
+__all__ += ["SMC", "SMCDE", "ControllerError", "SlidingSurface", "extrapolation_weights",
+            "switching", "Disturbance", "DisturbanceError", "as_disturbance", "sine_disturbance",
+            "step_disturbance", "SimulationError", "SimulationResult", "simulate",
+            "compute_metrics"]

@@ -90,3 +90,42 @@ def plot_flexible_response(models: dict[str, ArmModel], omega=None, output: str 
     ax.set_ylabel(f"|flexible {output} / torque| [{unit}]")
     ax.legend(loc="lower left", fontsize=8)
     return ax
+
+
+def plot_run(result, axes=None, panels=("tip", "u", "d_est", "error"), t_max=None,
+             title: str | None = None, tip_scale: float = 1e3):
+    """The paper's panels for one run: (a) tip displacement [mm], (b) control torque,
+    (c) disturbance and its estimate, (d) estimation error d - d_est. Returns (fig, lines)
+    with lines a dict panel -> list of Line2D (for in-place updates)."""
+    if axes is None:
+        fig, axes = plt.subplots(len(panels), 1, figsize=(7, 1.9 * len(panels) + 0.6),
+                                 sharex=True, layout="constrained")
+        axes = np.atleast_1d(axes)
+    fig = axes[0].figure
+    t = result.t
+    lines = {}
+    for ax, panel in zip(axes, panels):
+        if panel == "tip":
+            lines[panel] = ax.plot(t, result.tip * tip_scale, lw=1.0, label="tip $y_t$")
+            lines[panel] += ax.plot(t, result.vibration * tip_scale, lw=0.8, color="C3",
+                                    alpha=0.8, label=r"elastic part $\sum\phi_i(l)q_i$")
+            ax.set_ylabel("tip [mm]")
+            ax.legend(loc="upper right", fontsize=7)
+        elif panel == "u":
+            lines[panel] = ax.plot(t, result.u, lw=0.6, color="C1")
+            ax.set_ylabel("torque u [N m]")
+        elif panel == "d_est":
+            lines[panel] = ax.plot(t, result.d, lw=1.2, color="0.4", label="d (true)")
+            lines[panel] += ax.plot(t, result.d_est, lw=0.9, color="C2", ls="--", label=r"$d_{est}$")
+            ax.set_ylabel("d [N m]")
+            ax.legend(loc="upper right", fontsize=7)
+        elif panel == "error":
+            lines[panel] = ax.plot(t, result.d - result.d_est, lw=0.7, color="C4")
+            ax.set_ylabel(r"$d - d_{est}$ [N m]")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("t [s]")
+    if t_max is not None:
+        axes[-1].set_xlim(0, t_max)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return fig, lines

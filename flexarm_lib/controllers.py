@@ -1,0 +1,299 @@
+"""The sliding surface (4)-(5), SMC (6) and SMCDE (7)-(15), as digital controllers.
+
+A controller is an object with explicit state: ``reset()`` clears it, ``step(x)`` takes the
+measured control-model state x = [x1, x2, x3, x4] = [q0, q0_dot, q1, q1_dot] at a sample
+instant T = k delta and returns the torque u [N m] held until the next instant (zero-order
+hold). The same object runs in :func:`~flexarm_lib.simulator.simulate`, in a test that feeds
+it hand-made samples, and behind a widget. The arithmetic is plain Python on floats: a step is
+a handful of multiplications, and numpy's per-call overhead would dominate it.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from math import comb, factorial
+
+import numpy as np
+import scipy.linalg
+
+from .models import ArmModel
+
+
+class ControllerError(ValueError):
+    """A controller was given a gain, period or option outside its allowed range."""
+
+
+def _finite(name: str, value, positive: bool = False, nonnegative: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ControllerError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise ControllerError(f"{name} must be finite, got {value!r}")
+    if positive and v <= 0:
+        raise ControllerError(f"{name} must be > 0, got {v!r}")
+    if nonnegative and v < 0:
+        raise ControllerError(f"{name} must be >= 0, got {v!r}")
+    return v
+
+
+# --------------------------------------------------------------------------------------------
+# sliding surface
+# --------------------------------------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class SlidingSurface:
+    """s = c1 x1 + c2 x2 + c3 x3 + c4 x4, the surface (4).
+
+    Parameters
+    ----------
+    c : sequence of 4 floats, or one float
+        Gradients c_i (one number means the same for all four, as in Table 1: 0.8931). The paper
+        asks for c_i > 0; any finite values are accepted here so that designed surfaces can be
+        compared, and :meth:`input_gain` checks the one condition that matters.
+    """
+
+    c: tuple
+
+    def __init__(self, c):
+        arr = np.broadcast_to(np.asarray(c, dtype=float), (4,)) if np.ndim(c) == 0 \
+            else np.asarray(c, dtype=float)
+        if arr.shape != (4,):
+            raise ControllerError(f"c must be one number or four numbers, got shape {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise ControllerError(f"c must be finite, got {arr.tolist()}")
+        object.__setattr__(self, "c", tuple(float(v) for v in arr))
+
+    @property
+    def vector(self) -> np.ndarray:
+        return np.array(self.c)
+
+    def value(self, x) -> float:
+        """s(x) for the four control-model states."""
+        c1, c2, c3, c4 = self.c
+        return c1 * x[0] + c2 * x[1] + c3 * x[2] + c4 * x[3]
+
+    def input_gain(self, model: ArmModel) -> float:
+        """g = (c2 + c4 phi_1'(0)) / I_t [1/(kg m^2)]: s' = ... + g (u + d), from (7).
+
+        Raises if g <= 0: then the switching term pushes s the wrong way and no k satisfies (5).
+        """
+        g = (self.c[1] + self.c[3] * model.slope_at_hub[0]) / model.total_inertia
+        if not g > 0:
+            raise ControllerError(
+                f"c2 + c4 phi_1'(0) = {g * model.total_inertia:.4g} must be > 0 for the "
+                f"reaching condition (5) to hold with k > 0")
+        return g
+
+    def equivalent_control_gains(self, model: ArmModel) -> np.ndarray:
+        """K with u_eq = K . x, the equivalent control of (6):
+        u_eq = I_t/(c2 + c4 phi_1'(0)) (-c1 x2 + c4 w1^2 x3 + (-c3 + 2 c4 zeta1 w1) x4)."""
+        c1, c2, c3, c4 = self.c
+        w, z = model.omega[0], model.zeta[0]
+        return np.array([0.0, -c1, c4 * w**2, -c3 + 2 * c4 * z * w]) / self.input_gain(model)
+
+    def equivalent_control(self, model: ArmModel, x) -> float:
+        """u_eq(x) [N m] of (6)."""
+        return float(self.equivalent_control_gains(model) @ np.asarray(x, dtype=float)[:4])
+
+    def sliding_dynamics(self, model: ArmModel) -> np.ndarray:
+        """3 x 3 matrix of the motion on s = 0 under u_eq (the reduced sliding dynamics).
+
+        With u = u_eq the closed loop A + B K keeps s constant, so the plane s = 0 is invariant;
+        its restriction, in an orthonormal basis N of the plane, is N^T (A + B K) N.
+        """
+        A, B = model.A[:4, :4], model.B[:4]
+        Acl = A + B @ self.equivalent_control_gains(model)[None, :]
+        N = scipy.linalg.null_space(self.vector[None, :])
+        return N.T @ Acl @ N
+
+    def sliding_poles(self, model: ArmModel) -> np.ndarray:
+        """Eigenvalues [1/s] of the sliding dynamics, sorted by magnitude."""
+        ev = np.linalg.eigvals(self.sliding_dynamics(model))
+        return ev[np.argsort(np.abs(ev))]
+
+    def reaching_margin(self, model: ArmModel, k: float, d_bound: float, eta: float = 0.0) -> float:
+        """k - (|d|_max + eta I_t / (c2 + c4 phi_1'(0))): > 0 when (5) holds, from (6) (erratum:
+        the bound uses phi_1'(0)). Units N m."""
+        return float(k) - (abs(float(d_bound)) + float(eta) / self.input_gain(model))
+
+    def reaching_holds(self, model: ArmModel, k: float, d_bound: float, eta: float = 0.0) -> bool:
+        """Whether k is large enough for the reaching condition (5) against |d| <= d_bound."""
+        return self.reaching_margin(model, k, d_bound, eta) > 0
+
+
+# --------------------------------------------------------------------------------------------
+# controllers
+# --------------------------------------------------------------------------------------------
+def switching(s: float, boundary: float | None) -> float:
+    """sgn(s) if boundary is None, else the saturation sat(s / boundary) of the paper's
+    practical implementation (the boundary layer of width boundary in s)."""
+    if boundary is None:
+        return 1.0 if s > 0 else (-1.0 if s < 0 else 0.0)
+    v = s / boundary
+    return 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
+
+
+class SMC:
+    """Sliding mode controller (6), u = u_eq - k switch(s), run digitally every delta seconds.
+
+    Parameters
+    ----------
+    model : ArmModel
+        The control model (3) the law is designed on (``control_model(params)``).
+    c : float or 4 floats, or SlidingSurface
+        Surface gradients.
+    k : float
+        Switching gain [N m], >= 0.
+    boundary : float or None
+        None for sgn; a width Phi > 0 for sat(s / Phi).
+    delta : float
+        Sampling period [s], > 0.
+    """
+
+    name = "SMC"
+
+    def __init__(self, model: ArmModel, c=0.8931, k: float = 0.45, boundary: float | None = None,
+                 delta: float = 1e-3):
+        self.model = model
+        self.surface = c if isinstance(c, SlidingSurface) else SlidingSurface(c)
+        self.k = _finite("k", k, nonnegative=True)
+        self.boundary = None if boundary is None else _finite("boundary", boundary, positive=True)
+        self.delta = _finite("delta", delta, positive=True)
+        self.g = self.surface.input_gain(model)
+        self._K = tuple(float(v) for v in self.surface.equivalent_control_gains(model))
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the past: the next step is the first sample."""
+        self.k_step = 0
+        self.s = 0.0
+        self.u_eq = 0.0
+        self.switch_term = 0.0
+        self.d_est = 0.0
+        self.d_avg = math.nan
+        self.u = 0.0
+
+    def _surface(self, x):
+        c1, c2, c3, c4 = self.surface.c
+        K = self._K
+        s = c1 * x[0] + c2 * x[1] + c3 * x[2] + c4 * x[3]
+        u_eq = K[1] * x[1] + K[2] * x[2] + K[3] * x[3]
+        return s, u_eq
+
+    def step(self, x) -> float:
+        """Torque [N m] for the next period, from the measured x = [x1, x2, x3, x4] at T."""
+        s, u_eq = self._surface(x)
+        sw = self.k * switching(s, self.boundary)
+        self.s, self.u_eq, self.switch_term = s, u_eq, sw
+        self.u = u_eq - sw
+        self.k_step += 1
+        return self.u
+
+    def applied(self, u_applied: float) -> None:
+        """Tell the controller the torque actually applied (after an actuator limit)."""
+        self.u = u_applied
+
+    def describe(self) -> str:
+        sw = "sgn" if self.boundary is None else f"sat(s/{self.boundary:g})"
+        return f"{self.name}: k = {self.k:g} N m, {sw}, delta = {self.delta * 1e3:g} ms"
+
+
+def extrapolation_weights(order: int, derivatives: str = "polynomial") -> np.ndarray:
+    """Weights w_j with d_estimated = sum_j w_j d_average(T - j delta), j = 0..order: (14).
+
+    (14) is the Taylor series sum_i delta^i d_average^(i)(T) / i!. The derivatives have to come
+    from the past averages:
+
+    * ``"polynomial"`` (default): d^(i)(T) is the i-th derivative at T of the polynomial through
+      the last order+1 averages. Then (14) is exact for polynomial disturbances of that degree,
+      equals Newton's backward extrapolation sum_i nabla^i, and the one-step prediction error
+      of a sinusoid is |1 - exp(-j w delta)|^(order+1) = (2 sin(w delta / 2))^(order+1).
+    * ``"backward"``: d^(i) = nabla^i / delta^i, the i-th backward difference, taken literally.
+      The same as "polynomial" for orders 0 and 1; for order >= 2 it is only first-order
+      accurate, because nabla^i estimates the derivative at T - i delta / 2, not at T.
+    """
+    if order not in (0, 1, 2, 3):
+        raise ControllerError(f"taylor_order must be 0, 1, 2 or 3, got {order!r}")
+    if derivatives not in ("polynomial", "backward"):
+        raise ControllerError(f"derivatives must be 'polynomial' or 'backward', got {derivatives!r}")
+    w = np.zeros(order + 1)
+    for i in range(order + 1):
+        coef = 1.0 if derivatives == "polynomial" else 1.0 / factorial(i)
+        for j in range(i + 1):
+            w[j] += coef * (-1) ** j * comb(i, j)
+    return w
+
+
+class SMCDE(SMC):
+    """Sliding mode controller with the disturbance estimator, (8)-(15).
+
+    At each sample instant T = k delta (delta is both the control and the estimation period):
+
+    1. s(T) and u_eq(T) from the measured state.
+    2. The average of d over the last period, (13), written with the torque u(T - delta)
+       actually held over that period::
+
+           d_average(T) = (s(T) - s(T - delta)) / (g delta) - u(T - delta)
+                          + (u_eq(T) + u_eq(T - delta)) / 2
+
+       With u(T - delta) = u_eq(T - delta) - k switch(s(T - delta)) - d_estimated(T - delta)
+       this is exactly (13): the switching term that enters is the one applied over the last
+       period (sgn or the saturation, whichever is in use), and X_c(T) = -(u_eq(T) -
+       u_eq(T - delta)) / 2 is the trapezoid for the integral of u_eq in (11). Written this way
+       it stays right when an actuator limit clips u.
+    3. d_estimated for the next period by (14), from the last taylor_order + 1 averages
+       (:func:`extrapolation_weights`). Start-up: at the first sample there is no average and
+       d_estimated = 0; while fewer than taylor_order + 1 averages exist the order is lowered to
+       what the history allows.
+    4. u = u_eq(T) - k switch(s(T)) - d_estimated, (15), held until T + delta.
+
+    d_average(T) is the mean of d over [T - delta, T), so it lags d by about delta / 2; the
+    extrapolation predicts the mean over the coming period [T, T + delta), which is what the held
+    estimate has to cancel.
+
+    Parameters
+    ----------
+    model, c, k, boundary, delta
+        As for :class:`SMC`.
+    taylor_order : int
+        n in (14): 0, 1, 2 or 3.
+    derivatives : {"polynomial", "backward"}
+        How the derivatives in (14) are formed; see :func:`extrapolation_weights`.
+    """
+
+    name = "SMCDE"
+
+    def __init__(self, model: ArmModel, c=0.8931, k: float = 0.45, delta: float = 1e-3,
+                 taylor_order: int = 1, boundary: float | None = None,
+                 derivatives: str = "polynomial"):
+        if isinstance(taylor_order, bool) or not isinstance(taylor_order, (int, np.integer)):
+            raise ControllerError(f"taylor_order must be 0, 1, 2 or 3, got {taylor_order!r}")
+        self.taylor_order = int(taylor_order)
+        self.derivatives = derivatives
+        self._weights = [tuple(extrapolation_weights(n, derivatives))
+                         for n in range(self.taylor_order + 1)]
+        super().__init__(model, c=c, k=k, boundary=boundary, delta=delta)
+
+    def reset(self) -> None:
+        super().reset()
+        self.history: list[float] = []
+
+    def step(self, x) -> float:
+        s, u_eq = self._surface(x)
+        if self.k_step > 0:
+            d_avg = (s - self.s) / (self.g * self.delta) - self.u + 0.5 * (u_eq + self.u_eq)
+            hist = self.history
+            hist.insert(0, d_avg)
+            if len(hist) > self.taylor_order + 1:
+                hist.pop()
+            w = self._weights[len(hist) - 1]
+            self.d_est = sum(wj * hj for wj, hj in zip(w, hist))
+            self.d_avg = d_avg
+        sw = self.k * switching(s, self.boundary)
+        self.s, self.u_eq, self.switch_term = s, u_eq, sw
+        self.u = u_eq - sw - self.d_est
+        self.k_step += 1
+        return self.u
+
+    def describe(self) -> str:
+        return super().describe() + f", Taylor order {self.taylor_order}"

@@ -1,0 +1,82 @@
+"""Metrics of a simulated run.
+
+Estimation error: ``est_error_*`` is the **continuous** error e(t) = d(t) - d_estimated(t) on
+the fine grid, the torque the switching term still has to fight at every instant (it includes
+the hold: d_estimated is constant over a period while d moves). ``est_error_samples_*`` is the
+error at the sample instants, d(T_k) - d_estimated(T_k), what a plot of samples shows.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def _window_mask(t, window):
+    if window is None:
+        return np.ones_like(t, dtype=bool)
+    lo, hi = window
+    mask = (t >= lo) & (t <= hi)
+    if not mask.any():
+        raise ValueError(f"window {window} s contains no sample of the run (0..{t[-1]:.3g} s)")
+    return mask
+
+
+def rms(v) -> float:
+    v = np.asarray(v, dtype=float)
+    return float(np.sqrt(np.mean(v**2))) if v.size else float("nan")
+
+
+def settling_time(t, y, band: float) -> float:
+    """First time after which |y| stays within ``band`` until the end; NaN if it never does."""
+    outside = np.nonzero(np.abs(y) > band)[0]
+    if outside.size == 0:
+        return float(t[0])
+    last = outside[-1]
+    return float(t[last + 1]) if last + 1 < len(t) else float("nan")
+
+
+def total_variation(u) -> float:
+    """sum |u_{k+1} - u_k| [N m]: how much the held torque jumps (chattering)."""
+    return float(np.sum(np.abs(np.diff(np.asarray(u, dtype=float)))))
+
+
+def compute_metrics(result, window=None, band: float = 1e-3) -> dict:
+    """Metrics of a :class:`~flexarm_lib.simulator.SimulationResult`.
+
+    Parameters
+    ----------
+    window : (t0, t1), optional
+        Time window [s] for the RMS, peak, effort and chattering values; default the whole run.
+    band : float
+        Settling band on the tip displacement [m] (default 1 mm).
+
+    Returns
+    -------
+    dict
+        ``vibration_rms``, ``vibration_peak`` [m]: the elastic tip deflection
+        sum phi_i(l) q_i (tip minus the rigid l q0), the residual vibration;
+        ``tip_rms``, ``tip_peak`` [m]; ``settling_time`` [s] (NaN if never settled);
+        ``est_error_rms``, ``est_error_peak`` (continuous), ``est_error_samples_rms`` [N m];
+        ``u_rms`` [N m]; ``effort`` = integral u^2 dt [N^2 m^2 s]; ``chattering`` = total variation
+        of the held torque per second [N m/s]; ``s_rms``.
+    """
+    t, mask = result.t, _window_mask(result.t, window)
+    mk = _window_mask(result.t_k, window)
+    e = (result.d - result.d_est)[mask]
+    ek = (result.d_k - result.d_est_k)[mk]
+    span = max(float(t[mask][-1] - t[mask][0]), result.delta)
+    u = result.u_k[mk]
+    vib = result.vibration[mask]
+    return {
+        "vibration_rms": rms(vib),
+        "vibration_peak": float(np.max(np.abs(vib))),
+        "tip_rms": rms(result.tip[mask]),
+        "tip_peak": float(np.max(np.abs(result.tip[mask]))),
+        "settling_time": settling_time(t, result.tip, band),
+        "est_error_rms": rms(e),
+        "est_error_peak": float(np.max(np.abs(e))),
+        "est_error_samples_rms": rms(ek),
+        "u_rms": rms(u),
+        "effort": float(np.sum(u**2) * result.delta),
+        "chattering": total_variation(u) / span,
+        "s_rms": rms(result.s[mask]),
+    }

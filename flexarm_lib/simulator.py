@@ -1,0 +1,361 @@
+"""Sampled-data simulation: a digital controller, a zero-order hold and the linear arm.
+
+The controller acts at the sample instants T_k = k delta; its torque is held over
+[T_k, T_k + delta). Between samples the plant x' = A x + B (u + d) is propagated exactly with
+its matrix exponential:
+
+    x(T_k + tau) = e^{A tau} x(T_k) + Gamma(tau) u_k + integral_0^tau e^{A(tau - s)} B d(T_k + s) ds,
+
+where Gamma(tau) = integral_0^tau e^{A s} B ds. The disturbance integral is exact for sinusoids
+(an exosystem [sin, cos] appended to the matrix exponential) and for steps (the period that
+contains the step is split at it); for an arbitrary function of time it is computed by
+Gauss-Legendre quadrature, 4 nodes on every sub-interval of length delta / substeps (exact for
+polynomials of degree 7 on each, so the error is of order (w h)^8 for a smooth d of
+frequency w).
+
+By default the controller sees the exact rigid and first-mode states [q0, q0', q1, q1'].
+Because the modes of an :class:`~flexarm_lib.models.ArmModel` are decoupled, the closed loop then
+involves only those four states: they are stepped in plain Python, and the higher modes, driven
+by the now known torque, are computed afterwards in one vectorised pass. A ``measure`` function
+(sensor models) switches to the general loop over the full state.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import scipy.linalg
+import scipy.signal
+
+from .disturbances import Disturbance, as_disturbance, evaluate_function
+from .models import ArmModel
+
+DIVERGENCE_LIMIT = 1e4          # |state| beyond this (rad, m, modal units) is a divergence
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(4)
+
+
+class SimulationError(ValueError):
+    """Bad simulation input, or a run that diverged."""
+
+
+# --------------------------------------------------------------------------------------------
+# discretisation
+# --------------------------------------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class Discretisation:
+    """Matrix exponentials of the plant on the fine grid h = delta / substeps.
+
+    phi[j] = e^{A j h}, gamma[j] = Gamma(j h), j = 0..substeps.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    delta: float
+    substeps: int
+    phi: np.ndarray
+    gamma: np.ndarray
+
+    @property
+    def h(self) -> float:
+        return self.delta / self.substeps
+
+
+def zoh(A: np.ndarray, B: np.ndarray, tau: float) -> tuple[np.ndarray, np.ndarray]:
+    """(e^{A tau}, Gamma(tau)) from one augmented matrix exponential."""
+    n = A.shape[0]
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n], M[:n, n] = A, B[:, 0]
+    E = scipy.linalg.expm(M * tau)
+    return E[:n, :n], E[:n, n]
+
+
+def discretise(A, B, delta: float, substeps: int) -> Discretisation:
+    """Fine-grid matrix exponentials (powers of the one-substep exponential)."""
+    n = A.shape[0]
+    ph, gh = zoh(A, B, delta / substeps)
+    phi = np.empty((substeps + 1, n, n))
+    gam = np.empty((substeps + 1, n))
+    phi[0], gam[0] = np.eye(n), 0.0
+    for j in range(1, substeps + 1):
+        phi[j] = ph @ phi[j - 1]
+        gam[j] = ph @ gam[j - 1] + gh
+    return Discretisation(A, B, delta, substeps, phi, gam)
+
+
+def disturbance_response(disc: Discretisation, dist: Disturbance, n_periods: int) -> np.ndarray:
+    """W[k, j] = integral_0^{j h} e^{A(j h - s)} B d(k delta + s) ds, shape (N, substeps + 1, n).
+
+    The open-loop part of the state update; it does not depend on the controller, so it is
+    computed for all periods at once.
+    """
+    A, B, delta, m = disc.A, disc.B, disc.delta, disc.substeps
+    n, h = A.shape[0], disc.h
+    W = np.zeros((n_periods, m + 1, n))
+    T = np.arange(n_periods) * delta
+    for a, w, ph in dist.sines:
+        # exosystem z = [z1, z2], z1' = w z2, z2' = -w z1, driving x through z1
+        M = np.zeros((n + 2, n + 2))
+        M[:n, :n], M[:n, n] = A, B[:, 0]
+        M[n, n + 1], M[n + 1, n] = w, -w
+        Eh = scipy.linalg.expm(M * h)
+        E = np.eye(n + 2)
+        Pc, Ps = np.zeros((m + 1, n)), np.zeros((m + 1, n))
+        for j in range(1, m + 1):
+            E = Eh @ E
+            Pc[j], Ps[j] = E[:n, n], E[:n, n + 1]     # z(0) = [1, 0]: cos;  [0, 1]: sin
+        theta = w * T + ph
+        W += a * (np.sin(theta)[:, None, None] * Pc[None] + np.cos(theta)[:, None, None] * Ps[None])
+    for a, t0 in dist.steps:
+        k0 = int(math.floor(t0 / delta))
+        # periods that start at or after the step see a constant input
+        full = T >= t0
+        W[full] += a * disc.gamma[None]
+        if 0 <= k0 < n_periods and not full[k0]:
+            for j in range(1, m + 1):
+                span = T[k0] + j * h - t0
+                if span > 0:
+                    W[k0, j] += a * zoh(A, B, span)[1]
+    if dist.functions:
+        ph_h = disc.phi[1]
+        tau = 0.5 * h * (_GL_NODES + 1.0)
+        G = np.array([zoh(A, B, h - t)[0] @ B[:, 0] for t in tau])       # (4, n)
+        wq = 0.5 * h * _GL_WEIGHTS
+        times = T[:, None, None] + (np.arange(m) * h)[None, :, None] + tau[None, None, :]
+        dvals = sum(evaluate_function(f, times) for f in dist.functions)   # (N, m, 4)
+        contrib = np.einsum("kjq,q,qn->kjn", dvals, wq, G)
+        acc = np.zeros((n_periods, n))
+        for j in range(1, m + 1):
+            acc = acc @ ph_h.T + contrib[:, j - 1]
+            W[:, j] += acc
+    return W
+
+
+# --------------------------------------------------------------------------------------------
+# result
+# --------------------------------------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class SimulationResult:
+    """A simulated run.
+
+    Fine grid (sample instants and ``substeps`` points inside each period):
+    ``t`` [s], ``x`` (len(t), 2n+2), ``tip`` [m], ``hub_angle`` [rad], ``u`` (held torque) [N m],
+    ``d`` (true disturbance) [N m], ``d_est`` (held estimate) [N m], ``s`` (surface).
+    At the sample instants T_k, k = 0..N-1: ``t_k``, ``x_k``, ``u_k``, ``s_k``, ``d_est_k``,
+    ``d_avg_k`` (the estimator's average (13), NaN where there is none), ``d_k`` = d(T_k).
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    tip: np.ndarray
+    hub_angle: np.ndarray
+    u: np.ndarray
+    d: np.ndarray
+    d_est: np.ndarray
+    s: np.ndarray
+    t_k: np.ndarray
+    x_k: np.ndarray
+    u_k: np.ndarray
+    s_k: np.ndarray
+    d_est_k: np.ndarray
+    d_avg_k: np.ndarray
+    d_k: np.ndarray
+    delta: float
+    controller: str
+    disturbance: str
+    length: float
+
+    @property
+    def vibration(self) -> np.ndarray:
+        """Elastic tip deflection sum phi_i(l) q_i [m] on the fine grid (tip minus l q0)."""
+        return self.tip - self.length * self.x[:, 0]
+
+    @property
+    def t_final(self) -> float:
+        return float(self.t[-1])
+
+    def metrics(self, window: tuple[float, float] | None = None, band: float = 1e-3) -> dict:
+        """Metrics of the run; see :func:`flexarm_lib.metrics.compute_metrics`."""
+        from .metrics import compute_metrics
+        return compute_metrics(self, window=window, band=band)
+
+
+# --------------------------------------------------------------------------------------------
+# simulate
+# --------------------------------------------------------------------------------------------
+def _check_inputs(plant, controller, t_final, x0, substeps):
+    if not isinstance(plant, ArmModel):
+        raise SimulationError("plant must be an ArmModel (arm_model(...) or control_model(...))")
+    try:
+        t_final = float(t_final)
+    except (TypeError, ValueError):
+        raise SimulationError(f"t_final must be a positive number of seconds, got {t_final!r}") from None
+    if not (math.isfinite(t_final) and t_final > 0):
+        raise SimulationError(f"t_final must be a positive finite number of seconds, got {t_final!r}")
+    delta = controller.delta
+    if not (math.isfinite(delta) and 0 < delta <= t_final):
+        raise SimulationError(f"the controller's delta must be in (0, t_final = {t_final}] s, got {delta!r}")
+    n_periods = int(math.floor(t_final / delta + 1e-9))
+    if n_periods > 2_000_000:
+        raise SimulationError(f"t_final / delta = {n_periods} periods is too many (at most 2e6)")
+    nx = plant.n_states
+    if x0 is None:
+        x0 = np.zeros(nx)
+    x0 = np.asarray(x0, dtype=float).reshape(-1)
+    if x0.shape != (nx,):
+        raise SimulationError(
+            f"x0 must have {nx} entries (the plant's state {plant.state_names}), got {x0.size}")
+    if not np.all(np.isfinite(x0)):
+        raise SimulationError("x0 must be finite")
+    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or not 1 <= substeps <= 1000:
+        raise SimulationError(f"substeps must be an integer in 1..1000, got {substeps!r}")
+    return t_final, delta, n_periods, x0
+
+
+def _diverged(t):
+    return SimulationError(
+        f"the run diverged at t = {t:.4g} s (a state exceeded {DIVERGENCE_LIMIT:g}): the "
+        f"closed loop is unstable for these settings")
+
+
+def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=None,
+             substeps: int = 10, measure=None, torque_limit: float | None = None
+             ) -> SimulationResult:
+    """Run ``controller`` on ``plant`` from ``x0`` for ``t_final`` seconds.
+
+    Parameters
+    ----------
+    plant : ArmModel
+        Any model of :mod:`flexarm_lib.models` (one or n flexible modes).
+    controller : SMC, SMCDE or any object with ``delta``, ``reset()`` and ``step(x4) -> u``
+        Its ``delta`` [s] is the sampling period.
+    t_final : float
+        Duration [s]; the run covers floor(t_final / delta) whole periods.
+    x0 : array, optional
+        Initial plant state, 2n + 2 entries in the order of ``plant.state_names``; default 0.
+    disturbance : Disturbance, callable of t, or None
+        Torque disturbance d(t) [N m].
+    substeps : int
+        Points per period on the fine output grid (1..1000).
+    measure : callable, optional
+        ``measure(k, x_full) -> x4`` gives the controller's view of the state at sample k. Default:
+        the exact [q0, q0', q1, q1'].
+    torque_limit : float, optional
+        Actuator limit [N m]: the applied torque is clipped to +/- torque_limit.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    SimulationError
+        For bad input, or when the run diverges.
+    """
+    t_final, delta, N, x0 = _check_inputs(plant, controller, t_final, x0, substeps)
+    if torque_limit is not None and not (math.isfinite(torque_limit) and torque_limit > 0):
+        raise SimulationError(f"torque_limit must be > 0 N m, got {torque_limit!r}")
+    dist = as_disturbance(disturbance)
+    disc = discretise(plant.A, plant.B, delta, substeps)
+    W = disturbance_response(disc, dist, N)
+    controller.reset()
+    nx = plant.n_states
+    U = np.empty(N)
+    S = np.empty(N)
+    DE = np.empty(N)
+    DA = np.empty(N)
+    lim = math.inf if torque_limit is None else float(torque_limit)
+    if measure is None:
+        X = _loop_decoupled(plant, controller, disc, W, x0, U, S, DE, DA, lim)
+    else:
+        X = _loop_general(controller, disc, W, x0, U, S, DE, DA, lim, measure)
+    # fine grid
+    xf = np.einsum("jab,kb->kja", disc.phi, X[:-1]) + U[:, None, None] * disc.gamma[None] + W
+    x_fine = np.concatenate([xf[:, :substeps].reshape(N * substeps, nx), X[-1:]], axis=0)
+    t_fine = (np.arange(N)[:, None] * delta + np.arange(substeps)[None, :] * disc.h).reshape(-1)
+    t_fine = np.append(t_fine, N * delta)
+    hold = lambda v: np.append(np.repeat(v, substeps), v[-1])
+    y = x_fine @ plant.C.T
+    c = np.array(controller.surface.c)
+    t_k = np.arange(N) * delta
+    return SimulationResult(
+        t=t_fine, x=x_fine, tip=y[:, 0], hub_angle=y[:, 1], u=hold(U), d=dist(t_fine),
+        d_est=hold(DE), s=x_fine[:, :4] @ c, t_k=t_k, x_k=X, u_k=U, s_k=S, d_est_k=DE,
+        d_avg_k=DA, d_k=dist(t_k), delta=delta, controller=controller.describe(),
+        disturbance=dist.describe(), length=plant.params.length)
+
+
+def _record(controller, k, U, S, DE, DA, u):
+    U[k] = u
+    S[k] = controller.s
+    DE[k] = controller.d_est
+    DA[k] = controller.d_avg
+
+
+def _loop_general(controller, disc, W, x0, U, S, DE, DA, lim, measure):
+    N = len(U)
+    X = np.empty((N + 1, len(x0)))
+    Phi, Gam, Wm = disc.phi[-1], disc.gamma[-1], W[:, -1]
+    x = x0.copy()
+    for k in range(N):
+        X[k] = x
+        u = controller.step(measure(k, x))
+        if abs(u) > lim:
+            u = math.copysign(lim, u)
+            controller.applied(u)
+        _record(controller, k, U, S, DE, DA, u)
+        x = Phi @ x + Gam * u + Wm[k]
+        if not np.all(np.abs(x) < DIVERGENCE_LIMIT):
+            raise _diverged((k + 1) * disc.delta)
+    X[N] = x
+    return X
+
+
+def _loop_decoupled(plant, controller, disc, W, x0, U, S, DE, DA, lim):
+    """The closed loop on [q0, q0', q1, q1'] in plain Python; higher modes afterwards."""
+    N = len(U)
+    Phi, Gam = disc.phi[-1], disc.gamma[-1]
+    p = Phi[:4, :4].tolist()
+    (p00, p01, p02, p03), (p10, p11, p12, p13), (p20, p21, p22, p23), (p30, p31, p32, p33) = p
+    g0, g1, g2, g3 = Gam[:4].tolist()
+    w4 = W[:, -1, :4].tolist()
+    x0_, x1, x2, x3 = x0[:4].tolist()
+    X4 = [None] * (N + 1)
+    step = controller.step
+    big = DIVERGENCE_LIMIT
+    for k in range(N):
+        X4[k] = (x0_, x1, x2, x3)
+        u = step((x0_, x1, x2, x3))
+        if u > lim or u < -lim:
+            u = lim if u > 0 else -lim
+            controller.applied(u)
+        U[k] = u
+        S[k] = controller.s
+        DE[k] = controller.d_est
+        DA[k] = controller.d_avg
+        wk = w4[k]
+        x0_, x1, x2, x3 = (p00 * x0_ + p01 * x1 + p02 * x2 + p03 * x3 + g0 * u + wk[0],
+                           p10 * x0_ + p11 * x1 + p12 * x2 + p13 * x3 + g1 * u + wk[1],
+                           p20 * x0_ + p21 * x1 + p22 * x2 + p23 * x3 + g2 * u + wk[2],
+                           p30 * x0_ + p31 * x1 + p32 * x2 + p33 * x3 + g3 * u + wk[3])
+        if not (-big < x0_ < big and -big < x1 < big and -big < x2 < big and -big < x3 < big):
+            raise _diverged((k + 1) * disc.delta)
+    X4[N] = (x0_, x1, x2, x3)
+    X = np.empty((N + 1, plant.n_states))
+    X[:, :4] = X4
+    # higher modes: x_{k+1} = Phi_i x_k + Gamma_i u_k + w_k, one 2x2 block each, diagonalised
+    for i in range(1, plant.n_modes):
+        sl = slice(2 + 2 * i, 4 + 2 * i)
+        lam, V = np.linalg.eig(Phi[sl, sl])
+        Vinv = np.linalg.inv(V)
+        drive = (np.outer(U, Gam[sl]) + W[:, -1, sl]) @ Vinv.T         # (N, 2) complex
+        z0 = Vinv @ x0[sl]
+        Z = np.empty((N + 1, 2), dtype=complex)
+        Z[0] = z0
+        for r in range(2):
+            Z[1:, r], _ = scipy.signal.lfilter([1.0], [1.0, -lam[r]], drive[:, r], zi=[lam[r] * z0[r]])
+        X[:, sl] = (Z @ V.T).real
+    if not np.all(np.abs(X) < big):
+        bad = np.argmax(np.any(np.abs(X) >= big, axis=1))
+        raise _diverged(bad * disc.delta)
+    return X
