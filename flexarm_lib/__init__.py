@@ -33,3 +33,6 @@ __all__ += ["SMC", "SMCDE", "ControllerError", "SlidingSurface", "extrapolation_
             "switching", "Disturbance", "DisturbanceError", "as_disturbance", "sine_disturbance",
             "step_disturbance", "SimulationError", "SimulationResult", "simulate",
             "compute_metrics"]
+from .scenarios import Scenario, get_scenario, run_scenario, scenario_names
+
+__all__ += ["Scenario", "get_scenario", "run_scenario", "scenario_names"]
