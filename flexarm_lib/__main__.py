@@ -34,6 +34,41 @@ def _calibrate(args) -> int:
     return 0
 
 
+def _reproduce(args) -> int:
+    import csv
+    from pathlib import Path
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .plots import plot_run
+    from .scenarios import get_scenario, run_scenario, scenario_names
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for name in scenario_names():
+        sc = get_scenario(name)
+        result = run_scenario(name)
+        panels = ("tip", "u") if sc.controller == "SMC" else ("tip", "u", "d_est", "error")
+        fig, _ = plot_run(result, panels=panels, title=f"{sc.title}  ({result.controller})")
+        fig.savefig(out / f"{name}.png", dpi=110)
+        plt.close(fig)
+        m = result.metrics(window=sc.window)
+        rows.append({"scenario": name, "controller": sc.controller,
+                     "disturbance": result.disturbance, "window_s": f"{sc.window[0]}-{sc.window[1]}",
+                     **{k: f"{v:.6g}" for k, v in m.items()}})
+        print(f"{name}: vibration RMS {m['vibration_rms'] * 1e3:.3f} mm, estimation error RMS "
+              f"{m['est_error_rms']:.4f} N m -> {out / (name + '.png')}")
+    with open(out / "metrics.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    print(f"metrics table -> {out / 'metrics.csv'}")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m flexarm_lib")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -42,6 +77,9 @@ def main(argv=None) -> int:
     cal.add_argument("--omega1", type=float, default=None, help="target omega_1 [rad/s]")
     cal.add_argument("--out", default=None)
     cal.set_defaults(func=_calibrate)
+    rep = sub.add_parser("reproduce", help="figures (PNG) and a metrics table (CSV) of Figs 3-6")
+    rep.add_argument("--out", default="out/reproduce", help="output folder (created)")
+    rep.set_defaults(func=_reproduce)
     args = parser.parse_args(argv)
     try:
         return args.func(args)
