@@ -144,6 +144,20 @@ def _shape_coefficients(lam: float, ratio: float) -> np.ndarray:
     return vt[-1]
 
 
+def _slope_at_hub(a: np.ndarray, lam: float, ratio: float, length: float) -> float:
+    """phi'(0) [1/m] from the shape coefficients, by the better-conditioned of two exact forms.
+
+    Directly, phi'(0) = a . basis'(0) / l. For a heavy hub (r lambda^3 > 1) the hub barely turns
+    and that is a small difference of O(1) coefficients; the hub moment balance
+    EI phi''(0) = -omega^2 I_h phi'(0) gives it instead as -phi_xi''(0) / (r lambda^4 l), with
+    no cancellation.
+    """
+    zero = np.array([0.0])
+    if ratio * lam**3 <= 1.0:
+        return float(a @ _basis(lam, zero, 1)[:, 0] / length)
+    return float(-(a @ _basis(lam, zero, 2)[:, 0]) / (ratio * lam**4 * length))
+
+
 @dataclasses.dataclass(frozen=True)
 class ModeSet:
     """Flexible modes of the hub-beam arm, mass-normalised to I_t.
@@ -260,12 +274,12 @@ def hub_beam_modes(params: ArmParameters, n_modes: int = 3) -> ModeSet:
     It = params.total_inertia
     for i, li in enumerate(lam):
         phi = coeffs[i] @ _basis(li, xi, 0)
-        slope0 = coeffs[i] @ _basis(li, np.array([0.0]), 1)[:, 0] / l
+        slope0 = _slope_at_hub(coeffs[i], li, ratio, l)
         mass = params.mass_per_length * np.sum(w * phi**2) + params.hub_inertia * slope0**2
         scale = math.sqrt(It / mass)
         coeffs[i] *= scale if slope0 > 0 else -scale
     one, zero = np.array([1.0]), np.array([0.0])
-    slope_hub = np.array([c @ _basis(li, zero, 1)[:, 0] / l for c, li in zip(coeffs, lam)])
+    slope_hub = np.array([_slope_at_hub(c, li, ratio, l) for c, li in zip(coeffs, lam)])
     tip = np.array([c @ _basis(li, one, 0)[:, 0] for c, li in zip(coeffs, lam)])
     tip_slope = np.array([c @ _basis(li, one, 1)[:, 0] / l for c, li in zip(coeffs, lam)])
     omega = lam**2 * params.frequency_scale

@@ -76,11 +76,17 @@ def test_rayleigh_quotient_and_boundary_conditions(printed, ratio):
     np.testing.assert_allclose(d[0][:, 0] / scale[:, 0], 0, atol=1e-9)          # phi(0) = 0
     np.testing.assert_allclose(d[2][:, 1] / scale[:, 2], 0, atol=1e-8)          # phi''(l) = 0
     np.testing.assert_allclose(d[3][:, 1] / scale[:, 3], 0, atol=1e-8)          # phi'''(l) = 0
-    bending, inertia = p.flexural_rigidity * d[2][:, 0], m.omega**2 * p.hub_inertia * d[1][:, 0]
-    size = np.abs(bending) + np.abs(inertia) + p.flexural_rigidity * scale[:, 2]
-    # hub moment balance; for a heavy hub phi'(0) is a small difference of O(1) coefficients,
-    # which costs about eight digits at r = 1e4, mode 6
-    np.testing.assert_allclose((bending + inertia) / size, 0, atol=1e-7)
+    bending = p.flexural_rigidity * d[2][:, 0]
+    if ratio * m.beta_l[-1] ** 3 <= 1.0:
+        # light hub: slope_at_hub is the directly differentiated shape; check the hub balance
+        inertia = m.omega**2 * p.hub_inertia * m.slope_at_hub
+        size = np.abs(bending) + np.abs(inertia) + p.flexural_rigidity * scale[:, 2]
+        np.testing.assert_allclose((bending + inertia) / size, 0, atol=1e-9)
+    # heavy hub: slope_at_hub comes from the balance; the direct derivative must agree with it
+    # to the precision its cancellation allows (the mode masses above check it to 1e-9)
+    direct = d[1][:, 0]
+    np.testing.assert_allclose(direct, m.slope_at_hub, rtol=1e-5,
+                               atol=1e-12 * np.abs(m.coefficients).max() * m.beta_l.max() / p.length)
 
 
 @settings(max_examples=20, deadline=None)
