@@ -36,3 +36,6 @@ __all__ += ["SMC", "SMCDE", "ControllerError", "SlidingSurface", "extrapolation_
 from .scenarios import Scenario, get_scenario, run_scenario, scenario_names
 
 __all__ += ["Scenario", "get_scenario", "run_scenario", "scenario_names"]
+from .sweep import SWEEP_METRICS, SweepError, SweepResult, sweep
+
+__all__ += ["SWEEP_METRICS", "SweepError", "SweepResult", "sweep"]

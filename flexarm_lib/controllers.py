@@ -82,7 +82,7 @@ class SlidingSurface:
             raise ControllerError(
                 f"c2 + c4 phi_1'(0) = {g * model.total_inertia:.4g} must be > 0 for the "
                 f"reaching condition (5) to hold with k > 0")
-        return g
+        return float(g)
 
     def equivalent_control_gains(self, model: ArmModel) -> np.ndarray:
         """K with u_eq = K . x, the equivalent control of (6):
@@ -159,7 +159,7 @@ class SMC:
         self.k = _finite("k", k, nonnegative=True)
         self.boundary = None if boundary is None else _finite("boundary", boundary, positive=True)
         self.delta = _finite("delta", delta, positive=True)
-        self.g = self.surface.input_gain(model)
+        self.g = float(self.surface.input_gain(model))
         self._K = tuple(float(v) for v in self.surface.equivalent_control_gains(model))
         self.reset()
 
@@ -270,30 +270,42 @@ class SMCDE(SMC):
             raise ControllerError(f"taylor_order must be 0, 1, 2 or 3, got {taylor_order!r}")
         self.taylor_order = int(taylor_order)
         self.derivatives = derivatives
-        self._weights = [tuple(extrapolation_weights(n, derivatives))
+        self._weights = [tuple(float(w) for w in extrapolation_weights(n, derivatives))
                          for n in range(self.taylor_order + 1)]
         super().__init__(model, c=c, k=k, boundary=boundary, delta=delta)
 
     def reset(self) -> None:
         super().reset()
-        self.history: list[float] = []
+        self.history: list[float] = []       # past averages, newest first (at most order + 1)
 
     def step(self, x) -> float:
-        s, u_eq = self._surface(x)
+        c1, c2, c3, c4 = self.surface.c
+        _, K1, K2, K3 = self._K
+        x1, x2, x3, x4 = x[0], x[1], x[2], x[3]
+        s = c1 * x1 + c2 * x2 + c3 * x3 + c4 * x4
+        u_eq = K1 * x2 + K2 * x3 + K3 * x4
         if self.k_step > 0:
+            # (13), written with the torque held over the last period
             d_avg = (s - self.s) / (self.g * self.delta) - self.u + 0.5 * (u_eq + self.u_eq)
             hist = self.history
             hist.insert(0, d_avg)
             if len(hist) > self.taylor_order + 1:
-                hist.pop()
-            w = self._weights[len(hist) - 1]
-            self.d_est = sum(wj * hj for wj, hj in zip(w, hist))
+                del hist[-1]
+            d_est = 0.0
+            for wj, hj in zip(self._weights[len(hist) - 1], hist):     # (14)
+                d_est += wj * hj
+            self.d_est = d_est
             self.d_avg = d_avg
-        sw = self.k * switching(s, self.boundary)
+        b = self.boundary
+        if b is None:
+            sw = self.k if s > 0 else (-self.k if s < 0 else 0.0)
+        else:
+            v = s / b
+            sw = self.k * (1.0 if v > 1.0 else (-1.0 if v < -1.0 else v))
         self.s, self.u_eq, self.switch_term = s, u_eq, sw
-        self.u = u_eq - sw - self.d_est
+        self.u = u = u_eq - sw - self.d_est                                   # (15)
         self.k_step += 1
-        return self.u
+        return u
 
     def describe(self) -> str:
         return super().describe() + f", Taylor order {self.taylor_order}"

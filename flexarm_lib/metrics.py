@@ -14,7 +14,7 @@ def _window_mask(t, window):
     if window is None:
         return np.ones_like(t, dtype=bool)
     lo, hi = window
-    mask = (t >= lo) & (t <= hi)
+    mask = (t >= lo) & (t < hi)                # half-open: [t0, t1)
     if not mask.any():
         raise ValueError(f"window {window} s contains no sample of the run (0..{t[-1]:.3g} s)")
     return mask
@@ -45,7 +45,8 @@ def compute_metrics(result, window=None, band: float = 1e-3) -> dict:
     Parameters
     ----------
     window : (t0, t1), optional
-        Time window [s] for the RMS, peak, effort and chattering values; default the whole run.
+        Time window [t0, t1) [s] for the RMS, peak, effort and chattering values; default the
+        whole run.
     band : float
         Settling band on the tip displacement [m] (default 1 mm).
 
@@ -63,8 +64,8 @@ def compute_metrics(result, window=None, band: float = 1e-3) -> dict:
     mk = _window_mask(result.t_k, window)
     e = (result.d - result.d_est)[mask]
     ek = (result.d_k - result.d_est_k)[mk]
-    span = max(float(t[mask][-1] - t[mask][0]), result.delta)
     u = result.u_k[mk]
+    span = max(u.size, 1) * result.delta
     vib = result.vibration[mask]
     return {
         "vibration_rms": rms(vib),

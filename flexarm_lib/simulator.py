@@ -105,7 +105,8 @@ def disturbance_response(disc: Discretisation, dist: Disturbance, n_periods: int
             E = Eh @ E
             Pc[j], Ps[j] = E[:n, n], E[:n, n + 1]     # z(0) = [1, 0]: cos;  [0, 1]: sin
         theta = w * T + ph
-        W += a * (np.sin(theta)[:, None, None] * Pc[None] + np.cos(theta)[:, None, None] * Ps[None])
+        trig = np.stack([np.sin(theta), np.cos(theta)], axis=1)                # (N, 2)
+        W += (a * trig @ np.stack([Pc.reshape(-1), Ps.reshape(-1)])).reshape(n_periods, m + 1, n)
     for a, t0 in dist.steps:
         k0 = int(math.floor(t0 / delta))
         # periods that start at or after the step see a constant input
@@ -270,7 +271,8 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
     else:
         X = _loop_general(controller, disc, W, x0, U, S, DE, DA, lim, measure)
     # fine grid
-    xf = np.einsum("jab,kb->kja", disc.phi, X[:-1]) + U[:, None, None] * disc.gamma[None] + W
+    P2 = disc.phi.transpose(2, 0, 1).reshape(nx, (substeps + 1) * nx)      # P2[b, j n + a] = phi[j, a, b]
+    xf = (X[:-1] @ P2).reshape(N, substeps + 1, nx) + U[:, None, None] * disc.gamma[None] + W
     x_fine = np.concatenate([xf[:, :substeps].reshape(N * substeps, nx), X[-1:]], axis=0)
     t_fine = (np.arange(N)[:, None] * delta + np.arange(substeps)[None, :] * disc.h).reshape(-1)
     t_fine = np.append(t_fine, N * delta)
@@ -323,16 +325,18 @@ def _loop_decoupled(plant, controller, disc, W, x0, U, S, DE, DA, lim):
     X4 = [None] * (N + 1)
     step = controller.step
     big = DIVERGENCE_LIMIT
+    Ul, Sl, DEl, DAl = [], [], [], []
+    rec_u, rec_s, rec_de, rec_da = Ul.append, Sl.append, DEl.append, DAl.append
     for k in range(N):
         X4[k] = (x0_, x1, x2, x3)
         u = step((x0_, x1, x2, x3))
         if u > lim or u < -lim:
             u = lim if u > 0 else -lim
             controller.applied(u)
-        U[k] = u
-        S[k] = controller.s
-        DE[k] = controller.d_est
-        DA[k] = controller.d_avg
+        rec_u(u)
+        rec_s(controller.s)
+        rec_de(controller.d_est)
+        rec_da(controller.d_avg)
         wk = w4[k]
         x0_, x1, x2, x3 = (p00 * x0_ + p01 * x1 + p02 * x2 + p03 * x3 + g0 * u + wk[0],
                            p10 * x0_ + p11 * x1 + p12 * x2 + p13 * x3 + g1 * u + wk[1],
@@ -341,6 +345,7 @@ def _loop_decoupled(plant, controller, disc, W, x0, U, S, DE, DA, lim):
         if not (-big < x0_ < big and -big < x1 < big and -big < x2 < big and -big < x3 < big):
             raise _diverged((k + 1) * disc.delta)
     X4[N] = (x0_, x1, x2, x3)
+    U[:], S[:], DE[:], DA[:] = Ul, Sl, DEl, DAl
     X = np.empty((N + 1, plant.n_states))
     X[:, :4] = X4
     # higher modes: x_{k+1} = Phi_i x_k + Gamma_i u_k + w_k, one 2x2 block each, diagonalised
