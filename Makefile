@@ -8,7 +8,7 @@ LAB_PORT ?= 8888
 APP_PORT ?= 8866
 export MPLBACKEND := Agg
 
-.PHONY: setup lab test unit nbval bench reproduce clean
+.PHONY: setup lab test unit nbval notebooks bench app clean
 
 setup: $(STAMP)
 
@@ -41,6 +41,10 @@ nbval: $(STAMP)
 notebooks: $(STAMP)
 	cd notebooks && for nb in *.ipynb; do \
 		../$(BIN)/jupyter nbconvert --to notebook --execute --inplace "$$nb" || exit 1; done
+
+## Speed ratios against baselines (see benchmarks/bench.py; --full for all 1024 single runs).
+bench: $(STAMP)
+	$(BIN)/python benchmarks/bench.py $(BENCH_ARGS)
 
 clean:
 	rm -rf $(VENV) out .pytest_cache

@@ -39,3 +39,6 @@ __all__ += ["Scenario", "get_scenario", "run_scenario", "scenario_names"]
 from .sweep import SWEEP_METRICS, SweepError, SweepResult, sweep
 
 __all__ += ["SWEEP_METRICS", "SweepError", "SweepResult", "sweep"]
+from .errorlaw import estimation_error_law
+
+__all__ += ["estimation_error_law"]

@@ -119,7 +119,7 @@ EXPLORER_DEFAULTS = {"delta_ms": 1.0, "frequency_hz": 4.15, "amplitude": 0.5, "t
                      "boundary": 0.05, "controller": "SMCDE"}
 EXPLORER_T_FINAL = 2.0          # s: long enough for the estimator and a metric window
 EXPLORER_WINDOW = (1.0, 2.0)    # s
-_MAX_POINTS = 5000              # points per drawn line
+_MAX_POINTS = 3000              # points per drawn line
 
 
 def explorer_run(delta_ms: float = 1.0, frequency_hz: float = 4.15, amplitude: float = 0.5,
@@ -208,7 +208,10 @@ class DeltaFrequencyExplorer(Explorer):
             w.add_class(f"flexarm-{name.replace('_', '-')}")
         self.metrics_box = W.HTML()
         self.metrics_box.add_class("flexarm-metrics-box")
-        self.fig, self.axes = plt.subplots(4, 1, figsize=(7.5, 6.4), sharex=True, layout="constrained")
+        # fixed margins, no layout engine: a constrained layout recomputed on every redraw
+        # would double the time a slider takes to answer
+        self.fig, self.axes = plt.subplots(4, 1, figsize=(7.5, 6.4), sharex=True)
+        self.fig.subplots_adjust(left=0.12, right=0.98, top=0.95, bottom=0.08, hspace=0.12)
         plt.close(self.fig)
         result, metrics = explorer_run(**v)
         self._make_artists(result)

@@ -1,0 +1,56 @@
+"""The estimation-error law behind the paper's last sentence (notebook 05).
+
+For d = A sin(w t) and an estimator whose averages are exact (the assumptions: the trapezoid (12)
+is accurate, the control model matches the plant), write x = w delta, sinc = sin(x/2)/(x/2) and
+P(z) = sum_j w_j z^j for the extrapolation weights of (14). The held estimate over [T, T + delta)
+is Im(A G e^{j w T}) with G = sinc e^{-j x/2} P(e^{-j x}), and averaging over the phase and the
+position inside the period gives the mean-square continuous error as a sum of two orthogonal
+parts,
+
+    hold:        (A^2/2) (1 - sinc^2)                     ~ (A x)^2 / 24
+    prediction:  (A^2/2) sinc^2 |P(e^{-j x}) - e^{j x}|^2  = (A^2/2) sinc^2 (2 sin(x/2))^(2n+2)
+
+(the second form for the polynomial weights of order n), and the error at the sample instants as
+(A^2/2) |1 - G|^2.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .controllers import extrapolation_weights
+
+
+def estimation_error_law(amplitude, omega, delta, taylor_order: int = 1,
+                         derivatives: str = "polynomial") -> dict[str, np.ndarray]:
+    """Predicted RMS estimation errors [N m] of SMCDE for d = amplitude sin(omega t).
+
+    Parameters
+    ----------
+    amplitude : float
+        A [N m].
+    omega : float or array
+        Disturbance angular frequency [rad/s].
+    delta : float or array
+        Estimation period [s] (broadcast against omega).
+    taylor_order, derivatives
+        As for :class:`~flexarm_lib.controllers.SMCDE`.
+
+    Returns
+    -------
+    dict
+        ``hold``, ``prediction``, ``total`` (continuous error, the RMS of d - d_est over time) and
+        ``samples`` (at the sample instants), each broadcast to omega * delta.
+    """
+    x = np.asarray(omega, dtype=float) * np.asarray(delta, dtype=float)
+    w = extrapolation_weights(taylor_order, derivatives)
+    z = np.exp(-1j * x)
+    P = sum(wj * z**j for j, wj in enumerate(w))
+    sinc = np.sinc(x / (2 * np.pi))                      # numpy's sinc is sin(pi t)/(pi t)
+    G = sinc * np.exp(-0.5j * x) * P
+    half = 0.5 * float(amplitude) ** 2
+    hold = half * (1 - sinc**2)
+    pred = half * sinc**2 * np.abs(P - np.exp(1j * x)) ** 2
+    total = half * (1 + np.abs(G) ** 2 - 2 * sinc * np.real(np.conj(G) * np.exp(0.5j * x)))
+    samples = half * np.abs(1 - G) ** 2
+    return {"hold": np.sqrt(hold), "prediction": np.sqrt(pred), "total": np.sqrt(np.maximum(total, 0)),
+            "samples": np.sqrt(samples)}
