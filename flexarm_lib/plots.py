@@ -129,3 +129,53 @@ def plot_run(result, axes=None, panels=("tip", "u", "d_est", "error"), t_max=Non
     if title:
         fig.suptitle(title, fontsize=10)
     return fig, lines
+
+
+def plot_sweep_map(result, metric: str, ax=None, scale: float = 1.0, label: str | None = None,
+                   vmin=None, vmax=None, nyquist: bool = True, delta_limit: float | None = None):
+    """A (delta, frequency) map of one sweep metric, log colour scale, delta in ms.
+
+    Diverged cases are hatched grey; the Nyquist line f = 1 / (2 delta) and an optional
+    vertical line at ``delta_limit`` [s] mark where sampling theory says the loop must fail.
+    """
+    from matplotlib.colors import LogNorm
+    ax = _axes(ax, (5, 3.8))
+    d_ms = result.delta * 1e3
+    z = np.ma.masked_invalid(result[metric] * scale).T
+    z = np.ma.masked_less_equal(z, 0)
+    mesh = ax.pcolormesh(d_ms, result.frequency_hz, z, shading="nearest",
+                         norm=LogNorm(vmin=vmin, vmax=vmax), cmap="viridis")
+    if result.diverged.any():
+        ax.contourf(d_ms, result.frequency_hz, result.diverged.T.astype(float), levels=[0.5, 1.5],
+                    colors="none", hatches=["xx"])
+    if nyquist:
+        dd = np.geomspace(d_ms.min(), d_ms.max(), 100)
+        ax.plot(dd, 1e3 / (2 * dd), color="w", lw=1.2, ls="--")
+    if delta_limit is not None:
+        ax.axvline(delta_limit * 1e3, color="r", lw=1.0, ls=":")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlim(d_ms.min(), d_ms.max())
+    ax.set_ylim(result.frequency_hz.min(), result.frequency_hz.max())
+    ax.set_xlabel(r"$\delta$ [ms]")
+    ax.set_ylabel("f [Hz]")
+    ax.figure.colorbar(mesh, ax=ax, label=label or metric)
+    return ax
+
+
+def plot_error_law(amplitude: float, orders=(0, 1, 2), ax=None, x=None):
+    """RMS continuous estimation error / A against w delta: the law, total and its hold part."""
+    from .errorlaw import estimation_error_law
+    ax = _axes(ax, (6, 4))
+    if x is None:
+        x = np.geomspace(1e-3, 3.0, 300)
+    lines = {}
+    for n in orders:
+        law = estimation_error_law(amplitude, x, 1.0, n)
+        lines[n], = ax.loglog(x, law["total"] / amplitude, color=f"C{n}", lw=1.5,
+                              label=f"law, order {n}")
+    hold = estimation_error_law(amplitude, x, 1.0, 1)["hold"]
+    ax.loglog(x, hold / amplitude, color="k", ls=":", lw=1.0, label=r"hold alone, $\omega\delta/\sqrt{24}$")
+    ax.set_xlabel(r"$\omega\delta$ [rad]")
+    ax.set_ylabel("RMS$(d - d_{est})$ / A")
+    return ax, lines
