@@ -24,6 +24,10 @@ lab: $(STAMP)
 	MPLBACKEND= $(BIN)/jupyter lab --ip=127.0.0.1 --port=$(LAB_PORT) --no-browser --allow-root \
 		--ServerApp.root_dir=notebooks
 
+## The delta/frequency explorer as a standalone page (Voila) on localhost, for a lecture.
+app: $(STAMP)
+	MPLBACKEND= $(BIN)/voila app/explorer.ipynb --port=$(APP_PORT) --no-browser --Voila.ip=127.0.0.1
+
 ## Every test: library unit and property tests, then the notebooks against their stored outputs.
 test: $(STAMP)
 	$(BIN)/python -m pytest tests -q
