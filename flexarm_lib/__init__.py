@@ -22,14 +22,16 @@ __all__ = [
     "pinned_free_roots", "rayleigh_quotient", "ArmModel", "arm_model", "control_model",
     "flexible_frequency_response", "participation", "audit_table1", "STEEL_DENSITY",
 ]
-from .controllers import (SMC, SMCDE, ControllerError, SlidingSurface, extrapolation_weights,
+from .controllers import (SMC, SMCDE, SMCPE, ControllerError, SlidingSurface, design_surface,
+                          extrapolation_weights,
                           switching)
 from .disturbances import (Disturbance, DisturbanceError, as_disturbance, sine_disturbance,
                            step_disturbance)
 from .simulator import SimulationError, SimulationResult, simulate
 from .metrics import compute_metrics
 
-__all__ += ["SMC", "SMCDE", "ControllerError", "SlidingSurface", "extrapolation_weights",
+__all__ += ["SMC", "SMCDE", "SMCPE", "ControllerError", "SlidingSurface", "design_surface",
+            "extrapolation_weights",
             "switching", "Disturbance", "DisturbanceError", "as_disturbance", "sine_disturbance",
             "step_disturbance", "SimulationError", "SimulationResult", "simulate",
             "compute_metrics"]
@@ -42,3 +44,6 @@ __all__ += ["SWEEP_METRICS", "SweepError", "SweepResult", "sweep"]
 from .errorlaw import estimation_error_law
 
 __all__ += ["estimation_error_law"]
+from .sensors import SensorChain, SensorError, SensorSpec, modal_rms
+
+__all__ += ["SensorChain", "SensorError", "SensorSpec", "modal_rms"]

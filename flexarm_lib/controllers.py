@@ -259,13 +259,20 @@ class SMCDE(SMC):
         n in (14): 0, 1, 2 or 3.
     derivatives : {"polynomial", "backward"}
         How the derivatives in (14) are formed; see :func:`extrapolation_weights`.
+    jump_threshold : float or None
+        Past the paper (notebook 06): a guard against the overshoot of the Taylor extrapolation
+        at a step. When two successive averages differ by more than this [N m], the estimate
+        falls back to order 0 (the latest average) until the history holds no such jump.
+        None (default) is the paper's estimator.
     """
 
     name = "SMCDE"
 
     def __init__(self, model: ArmModel, c=0.8931, k: float = 0.45, delta: float = 1e-3,
                  taylor_order: int = 1, boundary: float | None = None,
-                 derivatives: str = "polynomial"):
+                 derivatives: str = "polynomial", jump_threshold: float | None = None):
+        self.jump_threshold = None if jump_threshold is None else \
+            _finite("jump_threshold", jump_threshold, positive=True)
         if isinstance(taylor_order, bool) or not isinstance(taylor_order, (int, np.integer)):
             raise ControllerError(f"taylor_order must be 0, 1, 2 or 3, got {taylor_order!r}")
         self.taylor_order = int(taylor_order)
@@ -291,8 +298,13 @@ class SMCDE(SMC):
             hist.insert(0, d_avg)
             if len(hist) > self.taylor_order + 1:
                 del hist[-1]
+            order = len(hist) - 1
+            jt = self.jump_threshold
+            if jt is not None and order > 0 and any(
+                    abs(hist[j] - hist[j + 1]) > jt for j in range(order)):
+                order = 0                                             # jump guard
             d_est = 0.0
-            for wj, hj in zip(self._weights[len(hist) - 1], hist):     # (14)
+            for wj, hj in zip(self._weights[order], hist):                # (14)
                 d_est += wj * hj
             self.d_est = d_est
             self.d_avg = d_avg
@@ -308,4 +320,105 @@ class SMCDE(SMC):
         return u
 
     def describe(self) -> str:
-        return super().describe() + f", Taylor order {self.taylor_order}"
+        guard = "" if self.jump_threshold is None else f", jump guard {self.jump_threshold:g} N m"
+        return super().describe() + f", Taylor order {self.taylor_order}" + guard
+
+
+class SMCPE(SMC):
+    """Sliding mode control with perturbation estimation (Elmali and Olgac), for comparison.
+
+    SMCPE estimates the perturbation from the equations of motion at the current sample, using
+    the state *derivatives*: for x' = A x + B (u + d) the accelerations x2' and x4' are formed by
+    backward differences of the measured velocities, and (Elmali & Olgac, Int. J. Control 56,
+    1992, eq. psi_est = x''_calc - f(x) - b u(t - delta), applied to (3))::
+
+        d_PE(T) = [c2 x2' + c4 (x4' + 2 zeta1 w1 x4 + w1^2 x3)] / (c2 + c4 phi_1'(0)) * I_t
+                  - u(T - delta),
+        x2' ~ (x2(T) - x2(T - delta)) / delta,   x4' ~ (x4(T) - x4(T - delta)) / delta.
+
+    (The c_i-weighted combination is the perturbation as the sliding variable sees it: the same
+    projection SMCDE uses.) The estimate is held over the next period, u = u_eq - k switch(s) -
+    d_PE: no averaging, no extrapolation.
+    """
+
+    name = "SMCPE"
+
+    def reset(self) -> None:
+        super().reset()
+        self._x_prev = None
+
+    def step(self, x) -> float:
+        c1, c2, c3, c4 = self.surface.c
+        _, K1, K2, K3 = self._K
+        x1, x2, x3, x4 = x[0], x[1], x[2], x[3]
+        s = c1 * x1 + c2 * x2 + c3 * x3 + c4 * x4
+        u_eq = K1 * x2 + K2 * x3 + K3 * x4
+        if self._x_prev is not None:
+            w, z = self.model.omega[0], self.model.zeta[0]
+            a1 = (x2 - self._x_prev[1]) / self.delta
+            a3 = (x4 - self._x_prev[3]) / self.delta
+            g_d = c2 * a1 + c4 * (a3 + 2 * z * w * x4 + w * w * x3)
+            self.d_est = float(g_d / self.g - self.u)
+            self.d_avg = self.d_est
+        self._x_prev = (x1, x2, x3, x4)
+        b = self.boundary
+        if b is None:
+            sw = self.k if s > 0 else (-self.k if s < 0 else 0.0)
+        else:
+            v = s / b
+            sw = self.k * (1.0 if v > 1.0 else (-1.0 if v < -1.0 else v))
+        self.s, self.u_eq, self.switch_term = s, u_eq, sw
+        self.u = u = u_eq - sw - self.d_est
+        self.k_step += 1
+        return u
+
+
+def design_surface(model: ArmModel, poles, c2: float = 0.8931) -> SlidingSurface:
+    """The surface whose sliding dynamics have the requested poles.
+
+    The sliding poles are the zeros of c (sI - A)^-1 B. For the control model (3), with
+    b1 = 1/I_t and b2 = phi_1'(0)/I_t, that numerator is
+
+        b1 (c1 + c2 s)(s^2 + 2 zeta w s + w^2) + b2 s^2 (c3 + c4 s),
+
+    a cubic whose coefficients are linear in c. Matching it to K (s - p1)(s - p2)(s - p3) gives
+    four linear equations in c1, c3, c4 and K (= g, the input gain of s) for a given c2.
+
+    Parameters
+    ----------
+    model : ArmModel
+        The control model (rigid + one flexible mode).
+    poles : 3 complex numbers
+        Requested sliding-mode poles [1/s], in the open left half-plane, complex ones in
+        conjugate pairs.
+    c2 : float
+        Scale of the surface (the paper's 0.8931 by default); s is defined up to a factor.
+
+    Raises
+    ------
+    ControllerError
+        For poles that are not three, not conjugate-closed, not stable, or that need g <= 0.
+    """
+    p = np.asarray(poles, dtype=complex).reshape(-1)
+    if p.size != 3:
+        raise ControllerError(f"poles must be three numbers (the sliding dynamics are third order), got {p.size}")
+    if not np.all(np.isfinite(p)) or np.any(p.real >= 0):
+        raise ControllerError(f"poles must be finite and in the open left half-plane, got {p.tolist()}")
+    coeffs = np.poly(p)
+    if np.max(np.abs(coeffs.imag)) > 1e-9 * np.max(np.abs(coeffs)):
+        raise ControllerError("complex poles must come in conjugate pairs")
+    _, a2, a1, a0 = coeffs.real
+    c2 = _finite("c2", c2)
+    It = model.total_inertia
+    b1, b2 = 1.0 / It, model.slope_at_hub[0] / It
+    w, z = model.omega[0], model.zeta[0]
+    # unknowns [c1, c3, c4, K]; rows: s^3, s^2, s^1, s^0
+    M = np.array([[0.0, 0.0, b2, -1.0],
+                  [b1, b2, 0.0, -a2],
+                  [2 * z * w * b1, 0.0, 0.0, -a1],
+                  [w * w * b1, 0.0, 0.0, -a0]])
+    rhs = -c2 * np.array([b1, 2 * z * w * b1, w * w * b1, 0.0])
+    c1, c3, c4, K = np.linalg.solve(M, rhs)
+    surf = SlidingSurface([c1, c2, c3, c4])
+    surf.input_gain(model)          # raises if g <= 0
+    return surf

@@ -260,6 +260,8 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
     disc = discretise(plant.A, plant.B, delta, substeps)
     W = disturbance_response(disc, dist, N)
     controller.reset()
+    if measure is not None and hasattr(measure, "reset"):
+        measure.reset()
     nx = plant.n_states
     U = np.empty(N)
     S = np.empty(N)
