@@ -47,3 +47,6 @@ __all__ += ["estimation_error_law"]
 from .sensors import SensorChain, SensorError, SensorSpec, modal_rms
 
 __all__ += ["SensorChain", "SensorError", "SensorSpec", "modal_rms"]
+from .animation import arm_animation_html, arm_positions
+
+__all__ += ["arm_animation_html", "arm_positions"]

@@ -116,3 +116,25 @@ def test_modal_rms_sums_to_the_vibration(calibrated):
     parts = fl.modal_rms(r, plant)
     assert np.sqrt(np.mean(r.vibration**2)) <= np.sum(parts) + 1e-12      # triangle inequality
     assert parts[0] > 10 * parts[1] > 0
+
+
+def test_animation_positions_match_the_tip_output(calibrated):
+    """At true scale and small angles the drawn tip is the model's tip output y_t."""
+    plant = fl.arm_model(calibrated, 3)
+    r = fl.run_scenario("fig5", substeps=2, t_final=1.0)
+    times = np.array([0.0, 0.3, 0.77])
+    X, Y = fl.arm_positions(r, plant, times, n_points=11, exaggerate=1.0)
+    idx = np.searchsorted(r.t, times)
+    np.testing.assert_allclose(Y[:, -1], r.tip[idx], rtol=0.01)          # sin(q0) ~ q0 at 0.1 rad
+    np.testing.assert_allclose(np.hypot(X[:, 0], Y[:, 0]), 0.0, atol=1e-15)   # the hub stays put
+
+
+def test_animation_html_is_self_contained_and_small(calibrated):
+    plant = fl.arm_model(calibrated, 3)
+    runs = {"SMC": fl.run_scenario("fig5", controller="SMC", substeps=2, t_final=2.0),
+            "SMCDE": fl.run_scenario("fig5", substeps=2, t_final=2.0)}
+    html = fl.arm_animation_html(runs, plant, fps=20)
+    assert "<canvas" in html and "<script>" in html and "SMCDE" in html
+    assert html.count('"label"') == 2
+    assert len(html) < 100_000
+    assert html == fl.arm_animation_html(runs, plant, fps=20)             # deterministic
