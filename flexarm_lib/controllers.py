@@ -16,6 +16,7 @@ from math import comb, factorial
 import numpy as np
 import scipy.linalg
 
+from ._checks import finite_number
 from .models import ArmModel
 
 
@@ -24,17 +25,7 @@ class ControllerError(ValueError):
 
 
 def _finite(name: str, value, positive: bool = False, nonnegative: bool = False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ControllerError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise ControllerError(f"{name} must be finite, got {value!r}")
-    if positive and v <= 0:
-        raise ControllerError(f"{name} must be > 0, got {v!r}")
-    if nonnegative and v < 0:
-        raise ControllerError(f"{name} must be >= 0, got {v!r}")
-    return v
+    return finite_number(name, value, ControllerError, positive=positive, nonnegative=nonnegative)
 
 
 # --------------------------------------------------------------------------------------------
@@ -181,13 +172,22 @@ class SMC:
         return s, u_eq
 
     def step(self, x) -> float:
-        """Torque [N m] for the next period, from the measured x = [x1, x2, x3, x4] at T."""
+        """Torque [N m] for the next period, from the measured x = [x1, x2, x3, x4] at T.
+
+        u = u_eq - k switch(s) - d_estimated: (6) for SMC (no estimate), (15) for the
+        estimators, whose ``_estimate`` sets d_estimated first.
+        """
         s, u_eq = self._surface(x)
+        if self.k_step > 0:
+            self._estimate(x, s, u_eq)
         sw = self.k * switching(s, self.boundary)
         self.s, self.u_eq, self.switch_term = s, u_eq, sw
-        self.u = u_eq - sw
+        self.u = u = u_eq - sw - self.d_est
         self.k_step += 1
-        return self.u
+        return u
+
+    def _estimate(self, x, s: float, u_eq: float) -> None:
+        """Update ``d_est`` (and ``d_avg``) at a sample after the first; SMC has no estimate."""
 
     def applied(self, u_applied: float) -> None:
         """Tell the controller the torque actually applied (after an actuator limit)."""
@@ -285,39 +285,23 @@ class SMCDE(SMC):
         super().reset()
         self.history: list[float] = []       # past averages, newest first (at most order + 1)
 
-    def step(self, x) -> float:
-        c1, c2, c3, c4 = self.surface.c
-        _, K1, K2, K3 = self._K
-        x1, x2, x3, x4 = x[0], x[1], x[2], x[3]
-        s = c1 * x1 + c2 * x2 + c3 * x3 + c4 * x4
-        u_eq = K1 * x2 + K2 * x3 + K3 * x4
-        if self.k_step > 0:
-            # (13), written with the torque held over the last period
-            d_avg = (s - self.s) / (self.g * self.delta) - self.u + 0.5 * (u_eq + self.u_eq)
-            hist = self.history
-            hist.insert(0, d_avg)
-            if len(hist) > self.taylor_order + 1:
-                del hist[-1]
-            order = len(hist) - 1
-            jt = self.jump_threshold
-            if jt is not None and order > 0 and any(
-                    abs(hist[j] - hist[j + 1]) > jt for j in range(order)):
-                order = 0                                             # jump guard
-            d_est = 0.0
-            for wj, hj in zip(self._weights[order], hist):                # (14)
-                d_est += wj * hj
-            self.d_est = d_est
-            self.d_avg = d_avg
-        b = self.boundary
-        if b is None:
-            sw = self.k if s > 0 else (-self.k if s < 0 else 0.0)
-        else:
-            v = s / b
-            sw = self.k * (1.0 if v > 1.0 else (-1.0 if v < -1.0 else v))
-        self.s, self.u_eq, self.switch_term = s, u_eq, sw
-        self.u = u = u_eq - sw - self.d_est                                   # (15)
-        self.k_step += 1
-        return u
+    def _estimate(self, x, s: float, u_eq: float) -> None:
+        # (13), written with the torque held over the last period
+        d_avg = (s - self.s) / (self.g * self.delta) - self.u + 0.5 * (u_eq + self.u_eq)
+        hist = self.history
+        hist.insert(0, d_avg)
+        if len(hist) > self.taylor_order + 1:
+            del hist[-1]
+        order = len(hist) - 1
+        jt = self.jump_threshold
+        if jt is not None and order > 0 and any(
+                abs(hist[j] - hist[j + 1]) > jt for j in range(order)):
+            order = 0                                                 # jump guard
+        d_est = 0.0
+        for wj, hj in zip(self._weights[order], hist):                    # (14)
+            d_est += wj * hj
+        self.d_est = d_est
+        self.d_avg = d_avg
 
     def describe(self) -> str:
         guard = "" if self.jump_threshold is None else f", jump guard {self.jump_threshold:g} N m"
@@ -345,32 +329,21 @@ class SMCPE(SMC):
 
     def reset(self) -> None:
         super().reset()
+        self._w1, self._z1 = float(self.model.omega[0]), float(self.model.zeta[0])
         self._x_prev = None
 
     def step(self, x) -> float:
-        c1, c2, c3, c4 = self.surface.c
-        _, K1, K2, K3 = self._K
-        x1, x2, x3, x4 = x[0], x[1], x[2], x[3]
-        s = c1 * x1 + c2 * x2 + c3 * x3 + c4 * x4
-        u_eq = K1 * x2 + K2 * x3 + K3 * x4
-        if self._x_prev is not None:
-            w, z = self.model.omega[0], self.model.zeta[0]
-            a1 = (x2 - self._x_prev[1]) / self.delta
-            a3 = (x4 - self._x_prev[3]) / self.delta
-            g_d = c2 * a1 + c4 * (a3 + 2 * z * w * x4 + w * w * x3)
-            self.d_est = float(g_d / self.g - self.u)
-            self.d_avg = self.d_est
-        self._x_prev = (x1, x2, x3, x4)
-        b = self.boundary
-        if b is None:
-            sw = self.k if s > 0 else (-self.k if s < 0 else 0.0)
-        else:
-            v = s / b
-            sw = self.k * (1.0 if v > 1.0 else (-1.0 if v < -1.0 else v))
-        self.s, self.u_eq, self.switch_term = s, u_eq, sw
-        self.u = u = u_eq - sw - self.d_est
-        self.k_step += 1
+        u = super().step(x)
+        self._x_prev = (x[0], x[1], x[2], x[3])
         return u
+
+    def _estimate(self, x, s: float, u_eq: float) -> None:
+        _, c2, _, c4 = self.surface.c
+        w, z = self._w1, self._z1
+        a1 = (x[1] - self._x_prev[1]) / self.delta
+        a3 = (x[3] - self._x_prev[3]) / self.delta
+        g_d = c2 * a1 + c4 * (a3 + 2 * z * w * x[3] + w * w * x[2])
+        self.d_est = self.d_avg = g_d / self.g - self.u
 
 
 def design_surface(model: ArmModel, poles, c2: float = 0.8931) -> SlidingSurface:

@@ -12,21 +12,15 @@ from typing import Callable
 
 import numpy as np
 
+from ._checks import finite_number
+
 
 class DisturbanceError(ValueError):
     """A disturbance was given an amplitude, frequency or time outside its allowed range."""
 
 
 def _num(name, value, nonnegative=False):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise DisturbanceError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise DisturbanceError(f"{name} must be finite, got {value!r}")
-    if nonnegative and v < 0:
-        raise DisturbanceError(f"{name} must be >= 0, got {v!r}")
-    return v
+    return finite_number(name, value, DisturbanceError, nonnegative=nonnegative)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -13,6 +13,8 @@ import math
 from pathlib import Path
 from typing import Any
 
+from ._checks import finite_number
+
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
 
 #: field name -> (SI unit expected in the JSON file, plain description)
@@ -33,12 +35,7 @@ class ParameterError(ValueError):
 
 
 def _check_number(name: str, value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ParameterError(f"{where}: '{name}' must be a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ParameterError(f"{where}: '{name}' must be finite, got {value!r}")
-    return value
+    return finite_number(name, value, ParameterError, where=where)
 
 
 @dataclasses.dataclass(frozen=True)

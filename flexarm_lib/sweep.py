@@ -21,7 +21,6 @@ import numpy as np
 import scipy.linalg
 
 from .controllers import SMCDE, extrapolation_weights
-from .disturbances import sine_disturbance
 from .scenarios import get_scenario
 from .simulator import DIVERGENCE_LIMIT
 
