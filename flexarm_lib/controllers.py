@@ -164,23 +164,24 @@ class SMC:
         self.d_avg = math.nan
         self.u = 0.0
 
-    def _surface(self, x):
-        c1, c2, c3, c4 = self.surface.c
-        K = self._K
-        s = c1 * x[0] + c2 * x[1] + c3 * x[2] + c4 * x[3]
-        u_eq = K[1] * x[1] + K[2] * x[2] + K[3] * x[3]
-        return s, u_eq
-
     def step(self, x) -> float:
         """Torque [N m] for the next period, from the measured x = [x1, x2, x3, x4] at T.
 
         u = u_eq - k switch(s) - d_estimated: (6) for SMC (no estimate), (15) for the
         estimators, whose ``_estimate`` sets d_estimated first.
         """
-        s, u_eq = self._surface(x)
+        c1, c2, c3, c4 = self.surface.c
+        _, K1, K2, K3 = self._K
+        s = c1 * x[0] + c2 * x[1] + c3 * x[2] + c4 * x[3]                 # (4)
+        u_eq = K1 * x[1] + K2 * x[2] + K3 * x[3]                          # (6)
         if self.k_step > 0:
             self._estimate(x, s, u_eq)
-        sw = self.k * switching(s, self.boundary)
+        b = self.boundary                                                 # switching(s, b), inlined
+        if b is None:
+            sw = self.k if s > 0 else (-self.k if s < 0 else 0.0)
+        else:
+            v = s / b
+            sw = self.k * (1.0 if v > 1.0 else (-1.0 if v < -1.0 else v))
         self.s, self.u_eq, self.switch_term = s, u_eq, sw
         self.u = u = u_eq - sw - self.d_est
         self.k_step += 1
