@@ -18,11 +18,10 @@ import dataclasses
 import math
 
 import numpy as np
-import scipy.linalg
 
 from .controllers import SMCDE, extrapolation_weights
 from .scenarios import get_scenario
-from .simulator import DIVERGENCE_LIMIT
+from .simulator import DIVERGENCE_LIMIT, zoh
 
 #: metrics returned by :func:`sweep`, each an array of shape (len(delta), len(frequency_hz))
 SWEEP_METRICS = ("vibration_rms", "tip_rms", "est_error_rms", "est_error_samples_rms",
@@ -95,14 +94,6 @@ def _augmented(plant, omega, amplitude):
     return A, B
 
 
-def _zoh(A, B, tau):
-    n = A.shape[0]
-    M = np.zeros((n + 1, n + 1))
-    M[:n, :n], M[:n, n] = A, B
-    E = scipy.linalg.expm(M * tau)
-    return E[:n, :n], E[:n, n]
-
-
 def _period_integrals(omega, delta):
     """Integrals over [0, delta] of cos, sin, cos^2, sin^2, cos sin of (omega tau)."""
     w, d = omega, delta
@@ -171,7 +162,8 @@ def sweep(scenario: str, delta, frequency_hz, amplitude: float | None = None,
     Phi = np.empty((nc, na_, na_))
     Gam = np.empty((nc, na_))
     for i in range(nc):
-        Phi[i], Gam[i] = _zoh(*_augmented(plant, omega[i], amplitude), dd[i])
+        A_aug, B_aug = _augmented(plant, omega[i], amplitude)
+        Phi[i], Gam[i] = zoh(A_aug, B_aug[:, None], dd[i])
     ic, is_, icc, iss, ics = _period_integrals(omega, dd)
     # outputs at the sample instants: vibration, tip, s
     C_out = np.zeros((3, na_))

@@ -6,22 +6,16 @@ import flexarm_lib as fl
 
 
 def single(scenario, delta, f, **kw):
+    """One run of the same case, and its elastic tip deflection at the sample instants."""
     r = fl.run_scenario(scenario, delta=delta, substeps=1,
                         disturbance={"kind": "sine", "amplitude": 0.5, "frequency_hz": f}, **kw)
     sc = fl.get_scenario(scenario, **kw)
+    plant, *_ = sc.build()
     t0, t1 = sc.window
     mk = (r.t_k >= t0) & (r.t_k < t1)
-    vib = (r.x_k[:-1] @ r_C(sc)[0] - sc_length(sc) * r.x_k[:-1, 0])[mk]
+    xk = r.x_k[:-1]
+    vib = (xk @ plant.C[0] - plant.params.length * xk[:, 0])[mk]
     return r, mk, vib
-
-
-def r_C(sc):
-    plant, *_ = sc.build()
-    return plant.C
-
-
-def sc_length(sc):
-    return fl.load_parameters(sc.parameters).length
 
 
 @pytest.mark.parametrize("controller,order,boundary", [("SMCDE", 1, 0.05), ("SMCDE", 2, None),
