@@ -26,6 +26,9 @@ def _calibrate(args) -> int:
                    f"solves the characteristic equation for I_h at lambda_1 = "
                    f"sqrt(omega_1 / sqrt(EI/(rho A l^4))); the value in {src.name} is "
                    f"{base.hub_inertia} kg m^2. Regenerate with `python -m flexarm_lib calibrate`.")}
+    if args.omega1 is not None:
+        raw["parameters"]["omega1"]["value"] = target
+        raw["parameters"]["omega1"]["source"] = "calibration target (python -m flexarm_lib calibrate --omega1)"
     out = parameters.DATA_DIR / f"{base.name}_calibrated.json" if args.out is None else args.out
     with open(out, "w") as fh:
         json.dump(raw, fh, indent=2)
@@ -52,7 +55,7 @@ def _reproduce(args) -> int:
         sc = get_scenario(name)
         result = run_scenario(name)
         panels = ("tip", "u") if sc.controller == "SMC" else ("tip", "u", "d_est", "error")
-        fig, _ = plot_run(result, panels=panels, title=f"{sc.title}  ({result.controller})")
+        fig, _ = plot_run(result, panels=panels, title=f"{sc.title}\n{result.controller}")
         fig.savefig(out / f"{name}.png", dpi=110)
         plt.close(fig)
         m = result.metrics(window=sc.window)
