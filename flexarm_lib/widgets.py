@@ -8,7 +8,7 @@ working.
 """
 from __future__ import annotations
 
-import traceback
+import dataclasses
 
 import ipywidgets as W
 import matplotlib.pyplot as plt
@@ -17,7 +17,6 @@ from IPython.display import display
 
 from .modes import hub_beam_modes
 from .parameters import ArmParameters
-import dataclasses
 
 
 class Explorer:
@@ -41,7 +40,6 @@ class Explorer:
             self.error = f"{type(exc).__name__}: {exc}"
             self.message.value = (f"<pre style='color:#b00020'>Could not update: "
                                   f"{self.error}</pre>")
-            traceback.print_exc(limit=0)
             return
         self.n_updates += 1
         with self.figure_out:
