@@ -44,9 +44,9 @@ __all__ += ["SWEEP_METRICS", "SweepError", "SweepResult", "sweep"]
 from .errorlaw import estimation_error_law
 
 __all__ += ["estimation_error_law"]
-from .sensors import SensorChain, SensorError, SensorSpec, modal_rms
+from .sensors import SensorChain, SensorError, SensorSpec, modal_rms, simulate_with_sensors
 
-__all__ += ["SensorChain", "SensorError", "SensorSpec", "modal_rms"]
+__all__ += ["SensorChain", "SensorError", "SensorSpec", "modal_rms", "simulate_with_sensors"]
 from .animation import arm_animation_html, arm_positions
 
 __all__ += ["arm_animation_html", "arm_positions"]

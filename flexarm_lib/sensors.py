@@ -171,3 +171,17 @@ def modal_rms(result, plant: ArmModel, window=None) -> np.ndarray:
     mask = np.ones_like(t, bool) if window is None else (t >= window[0]) & (t < window[1])
     q = result.x[mask][:, 2::2]
     return np.sqrt(np.mean((q * plant.tip_deflection) ** 2, axis=0))
+
+
+def simulate_with_sensors(plant: ArmModel, control: ArmModel, controller, spec: SensorSpec,
+                          t_final: float, x0, disturbance=None, velocity: str = "observer",
+                          disturbance_intensity: float = 1e-4, **kwargs):
+    """:func:`~flexarm_lib.simulator.simulate` with the controller seeing the rig's sensors.
+
+    Builds the :class:`SensorChain` for ``controller`` (its delta, and its applied torque for the
+    observer) and passes it as ``measure``. Raises SimulationError if the loop diverges.
+    """
+    from .simulator import simulate
+    chain = SensorChain(plant, control, spec, controller.delta, velocity=velocity,
+                        controller=controller, disturbance_intensity=disturbance_intensity)
+    return simulate(plant, controller, t_final, x0, disturbance, measure=chain, **kwargs)

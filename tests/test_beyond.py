@@ -138,3 +138,18 @@ def test_animation_html_is_self_contained_and_small(calibrated):
     assert html.count('"label"') == 2
     assert len(html) < 100_000
     assert html == fl.arm_animation_html(runs, plant, fps=20)             # deterministic
+
+
+def test_observer_keeps_smcde_working_where_differences_do_not(calibrated):
+    """The finding of notebook 06, section 6.3, on the one-mode plant with perfect sensors."""
+    cm, plant = fl.control_model(calibrated), fl.arm_model(calibrated, 1)
+    spec = fl.SensorSpec(encoder_counts=0, filter_cutoff_hz=None)
+    x0 = np.array([0.1, 0, 0, 0])
+    d = fl.sine_disturbance(0.5, 4.15)
+    exact = fl.simulate(plant, fl.SMCDE(cm, boundary=0.05), 2.0, x0, d).metrics(window=(1, 2))
+    obs = fl.simulate_with_sensors(plant, cm, fl.SMCDE(cm, boundary=0.05), spec, 2.0, x0, d,
+                                   disturbance_intensity=1e-2).metrics(window=(1, 2))
+    assert obs["est_error_rms"] < 2 * exact["est_error_rms"]
+    with pytest.raises(fl.SimulationError, match="diverged"):
+        fl.simulate_with_sensors(plant, cm, fl.SMCDE(cm, boundary=0.05), spec, 2.0, x0, d,
+                                 velocity="difference")
