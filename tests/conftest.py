@@ -6,7 +6,7 @@ import pytest
 from hypothesis import settings
 
 # Property tests draw the same examples on every run (CI must not be flaky); run
-# `pytest --hypothesis-profile=explore` to draw new ones.
+# `HYPOTHESIS_PROFILE=explore make unit` to draw new ones.
 settings.register_profile("ci", derandomize=True, print_blob=True)
 settings.register_profile("explore", derandomize=False, max_examples=300)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
