@@ -19,7 +19,6 @@ Times are the best of a few repeats (this machine is shared, so the spread is la
 from __future__ import annotations
 
 import argparse
-import io
 import sys
 import time
 
@@ -141,19 +140,15 @@ def bench_sweep(full: bool):
 
 
 def bench_slider():
+    """What a slider change costs in the widget: the callback runs the simulation, moves the
+    artists and renders the PNG that the Image widget shows (browser and comm latency aside)."""
     ex = DeltaFrequencyExplorer()
-
-    def change(values):
-        ex.draw(**values)
-        buf = io.BytesIO()
-        ex.fig.savefig(buf, format="png")
-        return buf
-
     out = {}
     print("3. explorer: slider change -> simulation -> artists updated -> PNG rendered")
     for label, values in (("delta = 1 ms", dict(EX, delta_ms=1.0, frequency_hz=10.0)),
                           ("delta = 0.1 ms (slowest)", dict(EX, delta_ms=0.1))):
-        t, _ = best(lambda: change(values), repeat=5)
+        t, _ = best(lambda: ex._safe_update(**values), repeat=5)
+        assert ex.error is None, ex.error
         print(f"   {label:36s} {1e3 * t:8.1f} ms")
         out[label] = t
     return out

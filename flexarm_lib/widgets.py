@@ -9,11 +9,11 @@ working.
 from __future__ import annotations
 
 import dataclasses
+import io
 
 import ipywidgets as W
 import matplotlib.pyplot as plt
 import numpy as np
-from IPython.display import display
 
 from .modes import hub_beam_modes
 from .parameters import ArmParameters
@@ -25,7 +25,11 @@ class Explorer:
     ``draw(**values)`` and may override ``layout``."""
 
     def __init__(self):
-        self.figure_out = W.Output()
+        # the figure is shown as a PNG in an Image widget that each update overwrites: one
+        # render per change (the inline backend's display() would render twice, for its tight
+        # bounding box) and no flicker of a cleared output
+        self.image = W.Image(format="png")
+        self.image.add_class("flexarm-figure")
         self.message = W.HTML()
         self.error: str | None = None
         self.n_updates = 0
@@ -42,15 +46,19 @@ class Explorer:
                                   f"{self.error}</pre>")
             return
         self.n_updates += 1
-        with self.figure_out:
-            self.figure_out.clear_output(wait=True)
-            display(self.fig)
+        self.image.value = self.render()
+
+    def render(self) -> bytes:
+        """The figure as PNG bytes, as the Image widget shows it."""
+        buf = io.BytesIO()
+        self.fig.savefig(buf, format="png")
+        return buf.getvalue()
 
     def widget(self) -> W.Widget:
         """The assembled explorer (controls, message area, figure) wired to ``draw``."""
         out = W.interactive_output(self._safe_update, self.controls)
         self._wired = True
-        return W.VBox([W.HBox(list(self.controls.values())), self.message, self.figure_out, out])
+        return W.VBox([W.HBox(list(self.controls.values())), self.message, self.image, out])
 
     def set(self, **values):
         """Set slider values programmatically (as a student would) and redraw."""
@@ -257,4 +265,4 @@ class DeltaFrequencyExplorer(Explorer):
         c = self.controls
         left = W.VBox([c["delta_ms"], c["frequency_hz"], c["amplitude"]])
         right = W.VBox([c["taylor_order"], c["boundary"], c["controller"]])
-        return W.VBox([W.HBox([left, right, self.metrics_box]), self.message, self.figure_out, out])
+        return W.VBox([W.HBox([left, right, self.metrics_box]), self.message, self.image, out])

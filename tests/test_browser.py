@@ -102,19 +102,19 @@ def test_sliders_change_plot_and_metrics(app_url):
             page = browser.new_page(viewport={"width": 1200, "height": 1000})
             page.goto(app_url, timeout=60_000)
             page.wait_for_selector(".flexarm-metrics-box table", timeout=60_000)
-            page.wait_for_selector(".widget-output img", timeout=60_000)
+            page.wait_for_selector("img.flexarm-figure", timeout=60_000)
             metrics0 = page.inner_text(".flexarm-metrics-box")
-            img0 = page.get_attribute(".widget-output img", "src")
+            img0 = page.get_attribute("img.flexarm-figure", "src")
             assert "estimation error" in metrics0
 
             _set_slider(page, "flexarm-delta-ms", "4")
             metrics1 = _wait_change(page, ".flexarm-metrics-box", metrics0)
-            img1 = _wait_change(page, ".widget-output img", img0, attr="src")
+            img1 = _wait_change(page, "img.flexarm-figure", img0, attr="src")
             assert page.locator(".flexarm-delta-ms .widget-readout").inner_text().startswith("4")
 
             _set_slider(page, "flexarm-frequency-hz", "12")
             metrics2 = _wait_change(page, ".flexarm-metrics-box", metrics1)
-            _wait_change(page, ".widget-output img", img1, attr="src")
+            _wait_change(page, "img.flexarm-figure", img1, attr="src")
             assert "12" in page.locator(".flexarm-frequency-hz .widget-readout").inner_text()
 
             def error_of(text):

@@ -49,7 +49,9 @@ def test_delta_slider_changes_plot_and_metrics():
     before_err = ex.metrics["est_error_rms"]
     before_line = ex.line_err.get_ydata().copy()
     before_html = ex.metrics_box.value
+    before_png = ex.image.value
     ex.set(delta_ms=4.0)
+    assert ex.image.value[:8] == b"\x89PNG\r\n\x1a\n" and ex.image.value != before_png
     assert ex.error is None
     # the error law: about proportional to delta; four times the period, several times the error
     assert ex.metrics["est_error_rms"] > 2.5 * before_err
