@@ -47,6 +47,7 @@ class Explorer:
             return
         self.n_updates += 1
         self.image.value = self.render()
+        self.image.layout.width = f"{int(self.fig.get_figwidth() * self.fig.dpi)}px"
 
     def render(self) -> bytes:
         """The figure as PNG bytes, as the Image widget shows it."""
@@ -217,7 +218,7 @@ class DeltaFrequencyExplorer(Explorer):
         # fixed margins, no layout engine: a constrained layout recomputed on every redraw
         # would double the time a slider takes to answer
         self.fig, self.axes = plt.subplots(4, 1, figsize=(7.5, 6.4), sharex=True)
-        self.fig.subplots_adjust(left=0.12, right=0.98, top=0.95, bottom=0.08, hspace=0.12)
+        self.fig.subplots_adjust(left=0.12, right=0.98, top=0.92, bottom=0.08, hspace=0.12)
         plt.close(self.fig)
         result, metrics = explorer_run(**v)
         self._make_artists(result)
@@ -236,7 +237,7 @@ class DeltaFrequencyExplorer(Explorer):
         ax[2].legend(loc="upper right", fontsize=7)
         for a in ax:
             a.grid(alpha=0.3)
-        self.title = ax[0].set_title("")
+        self.title = ax[0].set_title("", fontsize=9)
 
     def _apply(self, result, metrics, values):
         stride = max(1, int(np.ceil(len(result.t) / _MAX_POINTS)))
@@ -250,7 +251,7 @@ class DeltaFrequencyExplorer(Explorer):
             a.relim()
             a.autoscale_view()
         self.axes[-1].set_xlim(0, result.t_final)
-        self.title.set_text(result.controller + " | " + result.disturbance)
+        self.title.set_text(result.controller + "\n" + result.disturbance)
         self.metrics = metrics
         self.metrics_box.value = metrics_html(metrics)
 
