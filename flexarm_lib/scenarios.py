@@ -59,6 +59,7 @@ class Scenario:
     delta: float
     taylor_order: int
     window: tuple
+    derivatives: str = "polynomial"
 
     def build(self):
         """(plant, controller, x0, disturbance) ready for :func:`~flexarm_lib.simulator.simulate`."""
@@ -69,7 +70,7 @@ class Scenario:
             ctl = SMC(cm, c=self.c, k=self.k, boundary=self.boundary, delta=self.delta)
         elif self.controller == "SMCDE":
             ctl = SMCDE(cm, c=self.c, k=self.k, boundary=self.boundary, delta=self.delta,
-                        taylor_order=self.taylor_order)
+                        taylor_order=self.taylor_order, derivatives=self.derivatives)
         else:
             raise ControllerError(f"controller must be 'SMC' or 'SMCDE', got {self.controller!r}")
         x0 = np.zeros(plant.n_states)

@@ -70,6 +70,20 @@ def zoh(A: np.ndarray, B: np.ndarray, tau: float) -> tuple[np.ndarray, np.ndarra
     return E[:n, :n], E[:n, n]
 
 
+def sine_exosystem(A: np.ndarray, B: np.ndarray, omega: float, amplitude: float = 1.0) -> np.ndarray:
+    """The plant with a sinusoidal exosystem appended, state [x; z1; z2].
+
+    z1 = sin(omega t + .), z2 = cos(omega t + .) obey z1' = omega z2, z2' = -omega z1, and drive
+    the plant through its input column as d = amplitude z1: x' = A x + B amplitude z1. Its matrix
+    exponential integrates a sinusoidal disturbance exactly.
+    """
+    n = A.shape[0]
+    M = np.zeros((n + 2, n + 2))
+    M[:n, :n], M[:n, n] = A, B[:, 0] * amplitude
+    M[n, n + 1], M[n + 1, n] = omega, -omega
+    return M
+
+
 def discretise(A, B, delta: float, substeps: int) -> Discretisation:
     """Fine-grid matrix exponentials (powers of the one-substep exponential)."""
     n = A.shape[0]
@@ -94,11 +108,7 @@ def disturbance_response(disc: Discretisation, dist: Disturbance, n_periods: int
     W = np.zeros((n_periods, m + 1, n))
     T = np.arange(n_periods) * delta
     for a, w, ph in dist.sines:
-        # exosystem z = [z1, z2], z1' = w z2, z2' = -w z1, driving x through z1
-        M = np.zeros((n + 2, n + 2))
-        M[:n, :n], M[:n, n] = A, B[:, 0]
-        M[n, n + 1], M[n + 1, n] = w, -w
-        Eh = scipy.linalg.expm(M * h)
+        Eh = scipy.linalg.expm(sine_exosystem(A, B, w) * h)
         E = np.eye(n + 2)
         Pc, Ps = np.zeros((m + 1, n)), np.zeros((m + 1, n))
         for j in range(1, m + 1):

@@ -21,7 +21,7 @@ import numpy as np
 
 from .controllers import SMCDE, extrapolation_weights
 from .scenarios import get_scenario
-from .simulator import DIVERGENCE_LIMIT, zoh
+from .simulator import DIVERGENCE_LIMIT, sine_exosystem, zoh
 
 #: metrics returned by :func:`sweep`, each an array of shape (len(delta), len(frequency_hz))
 SWEEP_METRICS = ("vibration_rms", "tip_rms", "est_error_rms", "est_error_samples_rms",
@@ -80,18 +80,6 @@ def _as_grid(name, values, lo, hi):
     if not np.all(np.isfinite(arr)) or np.any(arr < lo) or np.any(arr > hi):
         raise SweepError(f"{name} values must lie in [{lo:g}, {hi:g}], got {arr.min():g}..{arr.max():g}")
     return arr
-
-
-def _augmented(plant, omega, amplitude):
-    """A_aug, B_aug of [x; z1; z2] with z1 = sin(w t), z2 = cos(w t), d = amplitude z1."""
-    n = plant.n_states
-    A = np.zeros((n + 2, n + 2))
-    A[:n, :n] = plant.A
-    A[:n, n] = plant.B[:, 0] * amplitude
-    A[n, n + 1], A[n + 1, n] = omega, -omega
-    B = np.zeros(n + 2)
-    B[:n] = plant.B[:, 0]
-    return A, B
 
 
 def _period_integrals(omega, delta):
@@ -159,11 +147,12 @@ def sweep(scenario: str, delta, frequency_hz, amplitude: float | None = None,
     omega = 2 * np.pi * ff
     n = plant.n_states
     na_ = n + 2
+    B_aug = np.vstack([plant.B, np.zeros((2, 1))])
     Phi = np.empty((nc, na_, na_))
     Gam = np.empty((nc, na_))
     for i in range(nc):
-        A_aug, B_aug = _augmented(plant, omega[i], amplitude)
-        Phi[i], Gam[i] = zoh(A_aug, B_aug[:, None], dd[i])
+        # plant + exosystem [sin, cos]; the torque enters through the plant's column only
+        Phi[i], Gam[i] = zoh(sine_exosystem(plant.A, plant.B, omega[i], amplitude), B_aug, dd[i])
     ic, is_, icc, iss, ics = _period_integrals(omega, dd)
     # outputs at the sample instants: vibration, tip, s
     C_out = np.zeros((3, na_))

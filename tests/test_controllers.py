@@ -138,3 +138,10 @@ def test_bad_controller_settings(cm, kwargs, match):
 def test_surface_that_pushes_the_wrong_way_is_rejected(cm):
     with pytest.raises(fl.ControllerError, match="c2 \\+ c4"):
         fl.SMC(cm, c=[1.0, -1.0, 1.0, -1.0])
+
+
+def test_scenario_passes_the_derivative_rule_to_the_controller():
+    _, ctl, _, _ = fl.get_scenario("fig5", taylor_order=2, derivatives="backward").build()
+    np.testing.assert_allclose(ctl._weights[2], [2.5, -2.0, 0.5])
+    _, ctl, _, _ = fl.get_scenario("fig5", taylor_order=2).build()
+    np.testing.assert_allclose(ctl._weights[2], [3.0, -3.0, 1.0])
