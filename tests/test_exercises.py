@@ -160,8 +160,8 @@ def test_average_matches_a_simulated_run(cm):
     ctl = fl.SMCDE(cm, boundary=0.05)
     ctl.reset()
     x = r.x_k[:, :4]
-    assert len(x) >= 50
-    for k in range(len(x)):
+    assert len(r.d_avg_k) == 50
+    for k in range(len(r.d_avg_k)):
         s_prev, u_prev, ueq_prev = ctl.s, ctl.u, ctl.u_eq
         ctl.step(x[k])
         if k > 0:
