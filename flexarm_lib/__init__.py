@@ -1,7 +1,8 @@
 """flexarm_lib: sliding mode vibration control of a single-link flexible arm.
 
 The helper library of the course built around "Vibration control of a single-link flexible arm
-subjected to disturbances" (see ``../shared/paper``). Each module is one box of the data flow:
+subjected to disturbances" (a Letter to the Editor; the course summarises it in
+notebooks/00_the_paper.ipynb). Each module is one box of the data flow:
 parameters -> modes -> models -> controllers -> simulator -> metrics -> plots / widgets.
 """
 from .parameters import (ArmParameters, ParameterError, available_parameter_sets,
@@ -35,9 +36,9 @@ __all__ += ["SMC", "SMCDE", "SMCPE", "ControllerError", "SlidingSurface", "desig
             "switching", "Disturbance", "DisturbanceError", "as_disturbance", "sine_disturbance",
             "step_disturbance", "SimulationError", "SimulationResult", "simulate",
             "compute_metrics"]
-from .scenarios import Scenario, get_scenario, run_scenario, scenario_names
+from .scenarios import Scenario, get_scenario, operating_points, run_scenario, scenario_names
 
-__all__ += ["Scenario", "get_scenario", "run_scenario", "scenario_names"]
+__all__ += ["Scenario", "get_scenario", "operating_points", "run_scenario", "scenario_names"]
 from .sweep import SWEEP_METRICS, SweepError, SweepResult, sweep
 
 __all__ += ["SWEEP_METRICS", "SweepError", "SweepResult", "sweep"]

@@ -11,7 +11,7 @@ that the notebooks run top to bottom under nbval with the student's cell still e
 checker                        exercise                what the student writes
 =============================  ======================  ===========================================
 check_characteristic_function  1.2                     ``f(lam, r)``: the hub-beam equation
-check_state_space              2.3                     ``f(params, n_modes) -> (A, B, C)``, (1)-(2)
+check_state_space              2.1                     ``f(params, n_modes) -> (A, B, C)``, (1)-(2)
 check_sliding_poles            3.2                     the three sliding poles (numbers)
 check_disturbance_average      4.2                     ``f(s, s_prev, u_prev, u_eq, u_eq_prev, g,
                                                        delta)``, (13)
@@ -58,10 +58,14 @@ class Feedback:
             return "Correct"
         return "Not yet implemented" if self.message.startswith("Not yet implemented") else "Not yet right"
 
+    @property
+    def _text(self) -> str:
+        msg = self.message[:1].upper() + self.message[1:]
+        return msg if self.status == "Not yet implemented" else f"{self.status}. {msg}"
+
     def __str__(self) -> str:
         head = f"Exercise {self.exercise}: " if self.exercise else ""
-        return f"{head}{self.status}. {self.message}" if not self.message.startswith(
-            "Not yet implemented") else f"{head}{self.message}"
+        return head + self._text
 
     def __repr__(self) -> str:
         return str(self)
@@ -70,14 +74,16 @@ class Feedback:
         colour = "#1b7a32" if self.passed else ("#666" if self.status == "Not yet implemented" else "#b3261e")
         mark = "&#10004;" if self.passed else ("&#8230;" if self.status == "Not yet implemented" else "&#10008;")
         head = f"Exercise {self.exercise}: " if self.exercise else ""
+        msg = self.message[:1].upper() + self.message[1:]
+        body = msg[len("Not yet implemented: "):] if self.status == "Not yet implemented" else msg
         return (f'<div style="border-left:4px solid {colour};padding:4px 10px;margin:4px 0">'
                 f'<b style="color:{colour}">{mark} {head}{self.status}.</b> '
-                f'{html.escape(self.message)}</div>')
+                f'{html.escape(body)}</div>')
 
 
 def _not_implemented(exercise: str, what: str) -> Feedback:
-    return Feedback(False, f"Not yet implemented: {what} returned None. Write it in the cell "
-                           "above, then run this cell again.", exercise)
+    return Feedback(False, f"Not yet implemented: {what} returned None. Write it, then run "
+                           "this cell again.", exercise)
 
 
 def _call(f, args):
@@ -181,16 +187,16 @@ def check_characteristic_function(f) -> Feedback:
 
 
 # --------------------------------------------------------------------------------------------
-# 2.3  the state-space model (1)-(2)
+# 2.1  the state-space model (1)-(2)
 # --------------------------------------------------------------------------------------------
 def check_state_space(f) -> Feedback:
-    """Exercise 2.3: ``f(params, n_modes) -> (A, B, C)``, the n-mode model (1)-(2), errata fixed.
+    """Exercise 2.1: ``f(params, n_modes) -> (A, B, C)``, the n-mode model (1)-(2), errata fixed.
 
     Compared with :func:`~flexarm_lib.models.arm_model` for both parameter sets and n = 1, 2, 3
     (A, B, C to 1e-9 relative); the shapes and frequencies come from
     ``hub_beam_modes(params, n_modes)``.
     """
-    ex = "2.3"
+    ex = "2.1"
     if f is None:
         return _not_implemented(ex, "the function")
     for name in ("table1_calibrated", "table1"):
@@ -248,7 +254,8 @@ def check_sliding_poles(poles) -> Feedback:
     must come with its conjugate."""
     ex = "3.2"
     if poles is None:
-        return _not_implemented(ex, "your cell")
+        return Feedback(False, "Not yet implemented: the poles are still None. Compute them, then "
+                               "run this cell again.", ex)
     try:
         p = np.asarray(poles, dtype=complex).reshape(-1)
     except (TypeError, ValueError):

@@ -17,10 +17,16 @@ def _axes(ax, figsize=(6, 3.5)):
     return ax
 
 
-def plot_characteristic(ratio: float, roots=None, lam_max: float = 12.0, ax=None):
+def plot_characteristic(ratio: float, roots=None, lam_max: float | None = None, ax=None):
     """The scaled characteristic function of :func:`~flexarm_lib.modes.characteristic_function`
-    against lambda = beta l, with its roots marked."""
+    against lambda = beta l, with its roots marked.
+
+    lam_max defaults to 12, or to a little past the largest root when roots are given, so that
+    every marked root lies on the drawn curve.
+    """
     ax = _axes(ax)
+    if lam_max is None:
+        lam_max = 12.0 if roots is None or len(roots) == 0 else max(12.0, float(np.max(roots)) + 1.0)
     lam = np.linspace(0.05, lam_max, 1200)
     ax.plot(lam, characteristic_function(lam, ratio), lw=1.5, label=f"r = {ratio:.3g}")
     ax.axhline(0, color="k", lw=0.6)
@@ -132,11 +138,14 @@ def plot_run(result, axes=None, panels=("tip", "u", "d_est", "error"), t_max=Non
 
 
 def plot_sweep_map(result, metric: str, ax=None, scale: float = 1.0, label: str | None = None,
-                   vmin=None, vmax=None, nyquist: bool = True, delta_limit: float | None = None):
+                   vmin=None, vmax=None, nyquist: bool = True, delta_limit: float | None = None,
+                   marks: dict | None = None):
     """A (delta, frequency) map of one sweep metric, log colour scale, delta in ms.
 
     Diverged cases are hatched grey; the Nyquist line f = 1 / (2 delta) and an optional
     vertical line at ``delta_limit`` [s] mark where sampling theory says the loop must fail.
+    ``marks`` maps a label to a point (delta [s], f [Hz]) to mark, e.g.
+    :func:`~flexarm_lib.scenarios.operating_points` for the paper's experiments.
     """
     from matplotlib.colors import LogNorm
     ax = _axes(ax, (5, 3.8))
@@ -153,6 +162,10 @@ def plot_sweep_map(result, metric: str, ax=None, scale: float = 1.0, label: str 
         ax.plot(dd, 1e3 / (2 * dd), color="w", lw=1.2, ls="--")
     if delta_limit is not None:
         ax.axvline(delta_limit * 1e3, color="r", lw=1.0, ls=":")
+    for name, (delta, f_hz) in (marks or {}).items():
+        ax.plot(delta * 1e3, f_hz, marker="*", ms=11, color="w", mec="k", mew=0.8, ls="none")
+        ax.annotate(name, (delta * 1e3, f_hz), xytext=(6, 2), textcoords="offset points",
+                    fontsize=8, color="w", fontweight="bold")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlim(d_ms.min(), d_ms.max())

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -101,3 +102,13 @@ def run_scenario(name: str, substeps: int = 10, **overrides):
     sc = get_scenario(name, **overrides)
     plant, ctl, x0, dist = sc.build()
     return simulate(plant, ctl, sc.t_final, x0, dist, substeps=substeps)
+
+
+def operating_points() -> dict[str, tuple[float, float]]:
+    """The paper's SMCDE experiments as points (delta [s], disturbance frequency [Hz]):
+    ``{"Fig. 5": (0.001, 4.15), "Fig. 6": (0.001, 10.0)}``, read from the scenarios."""
+    points = {}
+    for name in ("fig5", "fig6"):
+        sc = get_scenario(name)
+        points[f"Fig. {name[3:]}"] = (sc.delta, sc.disturbance.sines[0][1] / (2 * math.pi))
+    return points

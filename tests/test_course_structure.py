@@ -1,0 +1,115 @@
+"""Every notebook of the course is a lesson: an opening cell (prerequisites, objectives, time),
+numbered exercises of several kinds each followed by a solution in a <details> block, and a
+closing takeaways cell. A new notebook cannot skip any of it: this test reads every notebook in
+notebooks/."""
+import json
+import re
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+KINDS = ("derive", "predict then run", "implement and check", "explore")
+EXERCISE = re.compile(r"^#+\s*Exercise (\d+)\.(\d+) \(([a-z ]+)\)", re.M)
+
+
+def cells(path):
+    return json.loads(path.read_text(encoding="utf-8"))["cells"]
+
+
+def source(cell):
+    return "".join(cell["source"])
+
+
+def test_the_course_has_its_notebooks():
+    names = [p.name[:2] for p in NOTEBOOKS]
+    assert names == [f"{i:02d}" for i in range(len(names))], names
+    assert len(NOTEBOOKS) >= 7
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_opening_cell(path):
+    first = next(c for c in cells(path) if c["cell_type"] == "markdown")
+    text = source(first)
+    assert text.startswith("# "), "the first markdown cell carries the title"
+    assert "**Prerequisites:**" in text
+    assert "**After this notebook you can**" in text
+    objectives = re.findall(r"^\d+\. ", text.split("**After this notebook you can**")[1], re.M)
+    assert 3 <= len(objectives) <= 5, f"{len(objectives)} objectives"
+    assert re.search(r"\*\*Time:\*\* about \d+ minutes", text)
+    if not path.name.startswith("00"):
+        assert "00_the_paper.ipynb" in text, "link the paper's notebook"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_takeaways_at_the_end(path):
+    md = [source(c) for c in cells(path) if c["cell_type"] == "markdown"]
+    assert any("## Key takeaways" in m for m in md[-2:]), "a 'Key takeaways' cell closes the notebook"
+
+
+@pytest.mark.parametrize("path", [p for p in NOTEBOOKS if not p.name.startswith("00")],
+                         ids=lambda p: p.name)
+def test_exercises_numbered_with_solutions(path):
+    number = int(path.name[:2])
+    # the markdown of the notebook in order; code cells stand as a marker between them
+    text = "\n".join(source(c) if c["cell_type"] == "markdown" else "<code cell>" for c in cells(path))
+    found = list(EXERCISE.finditer(text))
+    assert len(found) >= 4, f"{len(found)} exercises"
+    assert all(int(m.group(1)) == number for m in found), [m.group(0) for m in found]
+    assert [int(m.group(2)) for m in found] == list(range(1, len(found) + 1)), "numbered 1, 2, 3, ... in order"
+    kinds = {m.group(3) for m in found}
+    assert kinds <= set(KINDS), kinds - set(KINDS)
+    assert len(kinds) >= 3, f"only {kinds}"
+    # each exercise is followed, before the next one, by a <details> solution
+    ends = [m.start() for m in found[1:]] + [len(text)]
+    for m, end in zip(found, ends):
+        assert re.search(r"<details>\s*<summary>Solution</summary>", text[m.end():end]), \
+            f"{m.group(0)} has no <details> solution before the next exercise"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_solution_code_is_the_code_that_runs(path):
+    """Code shown in a <details> solution is run, verbatim, by a code cell after it (nbval then
+    checks its output), so the solution a student reads cannot drift from the checked one."""
+    cs = cells(path)
+    for i, c in enumerate(cs):
+        if c["cell_type"] != "markdown" or "<details>" not in source(c):
+            continue
+        for block in re.findall(r"```python\n(.*?)```", source(c), re.S):
+            later = [source(d) for d in cs[i + 1:i + 3] if d["cell_type"] == "code"]
+            assert any(block.strip() in code for code in later), \
+                f"{path.name} cell {i}: the solution code is not run by the next code cell"
+
+
+@pytest.mark.parametrize("path", [p for p in NOTEBOOKS if not p.name.startswith("00")],
+                         ids=lambda p: p.name)
+def test_student_stubs_run_and_say_not_yet_implemented(path):
+    """Each implement-and-check exercise leaves a stub that runs (no NotImplementedError, so
+    nbval passes) and whose stored checker output says 'Not yet implemented'."""
+    cs = cells(path)
+    for c in cs:
+        if c["cell_type"] == "code":
+            assert "NotImplementedError" not in source(c)
+    stubs = [c for c in cs if c["cell_type"] == "code" and "exercises.check_" in source(c)
+             and "solution" not in json.dumps(c["metadata"])]
+    solved = [c for c in cs if c["cell_type"] == "code" and "exercises.check_" in source(c)
+              and "solution" in c["metadata"].get("tags", [])]
+    assert len(stubs) == len(solved), "every stub has a solution cell that runs its checker"
+    for c in stubs:
+        text = json.dumps(c["outputs"])
+        assert "Not yet implemented" in text
+    for c in solved:
+        assert "Correct." in json.dumps(c["outputs"])
+        assert c["metadata"].get("jupyter", {}).get("source_hidden") is True
+
+
+def test_no_file_points_to_shared():
+    """A user's clone has no ../shared: no tracked file may point there (CI's own script may)."""
+    out = subprocess.run(["git", "grep", "-l", "-I", "../shared", "--", ".", ":!.ci",
+                          ":!tests/test_course_structure.py"],
+                         cwd=ROOT, capture_output=True, text=True)
+    if out.returncode not in (0, 1):
+        pytest.skip("not a git checkout")
+    assert out.stdout.split() == []
