@@ -12,21 +12,34 @@ export MPLBACKEND := Agg
 
 setup: $(STAMP)
 
-$(STAMP): requirements.txt pyproject.toml
+LAB_SETTINGS := $(VENV)/share/jupyter/lab/settings/overrides.json
+
+VOILA_TEMPLATE := $(VENV)/share/jupyter/voila/templates/flexarm
+
+$(STAMP): requirements.txt pyproject.toml config/jupyterlab-overrides.json $(wildcard app/templates/flexarm/*)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -r requirements.txt
 	$(BIN)/python -m pip install --quiet --no-deps -e .
+	mkdir -p $(dir $(LAB_SETTINGS)) && cp config/jupyterlab-overrides.json $(LAB_SETTINGS)
+	rm -rf $(VOILA_TEMPLATE) && mkdir -p $(dir $(VOILA_TEMPLATE)) && cp -r app/templates/flexarm $(VOILA_TEMPLATE)
+	$(BIN)/jupyter trust app/explorer.ipynb
 	touch $(STAMP)
 
-## Open the course in JupyterLab on localhost (works as root too, as on CI machines).
+## Open the course in JupyterLab on localhost (works as root too, as on CI machines): the whole
+## repository is reachable (README, data/, app/), and the course opens on its first notebook.
+## The news feed and update check are off (config/jupyterlab-overrides.json): the course is offline.
+LAB_FLAGS = --ip=127.0.0.1 --no-browser --allow-root --ServerApp.root_dir=. \
+	--LabApp.default_url=/lab/tree/notebooks/00_the_paper.ipynb
+
 lab: $(STAMP)
-	MPLBACKEND= $(BIN)/jupyter lab --ip=127.0.0.1 --port=$(LAB_PORT) --no-browser --allow-root \
-		--ServerApp.root_dir=notebooks
+	MPLBACKEND= $(BIN)/jupyter lab --port=$(LAB_PORT) $(LAB_FLAGS)
 
 ## The delta/frequency explorer as a standalone page (Voila) on localhost, for a lecture.
+## voila.json (read from this folder) preheats a kernel, so the page shows at once and again after
+## each reload, and selects the template of app/templates/flexarm, which fetches nothing from outside.
 app: $(STAMP)
-	MPLBACKEND= $(BIN)/voila app/explorer.ipynb --port=$(APP_PORT) --no-browser --Voila.ip=127.0.0.1
+	MPLBACKEND= $(BIN)/voila app/explorer.ipynb --port=$(APP_PORT)
 
 ## Every test: library unit and property tests, then the notebooks against their stored outputs.
 test: $(STAMP)
@@ -42,9 +55,11 @@ nbval: $(STAMP)
 		--nbval-sanitize-with tests/nbval_sanitize.cfg -p no:cacheprovider notebooks
 
 ## Re-execute every notebook in place (after a library change), top to bottom.
+## No widget state is stored: an explorer shows a still and a "run the notebook" line until run.
 notebooks: $(STAMP)
 	cd notebooks && for nb in *.ipynb; do \
-		../$(BIN)/jupyter nbconvert --to notebook --execute --inplace "$$nb" || exit 1; done
+		../$(BIN)/jupyter nbconvert --to notebook --execute --inplace \
+		--ExecutePreprocessor.store_widget_state=False "$$nb" || exit 1; done
 
 ## Speed ratios against baselines (see benchmarks/bench.py; --full for all 1024 single runs).
 bench: $(STAMP)

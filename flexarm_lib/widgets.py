@@ -8,8 +8,10 @@ working.
 """
 from __future__ import annotations
 
+import base64
 import dataclasses
 import io
+import math
 
 import ipywidgets as W
 import matplotlib.pyplot as plt
@@ -17,6 +19,34 @@ import numpy as np
 
 from .modes import hub_beam_modes
 from .parameters import ArmParameters
+from .scenarios import operating_points
+
+
+#: what a notebook shows for an explorer before its kernel runs (no widget state is saved)
+NOT_RUNNING = ("Explorer: run the notebook (Run > Run All Cells) to start it; until then this is "
+               "a still of its first figure.")
+
+
+class ExplorerWidget(W.VBox):
+    """The assembled explorer. Shown by a running kernel, it is the live widget; a notebook
+    opened before running (untrusted, or without saved widget state) falls back to the other
+    entries of its display bundle: a still PNG of the figure and a plain-text line saying how to
+    start it, never the ``VBox(children=...`` repr of the widget tree."""
+
+    def __init__(self, children, still=None):
+        super().__init__(children)
+        self._still = still
+
+    def __repr__(self) -> str:
+        return NOT_RUNNING
+
+    def _repr_mimebundle_(self, **kwargs):
+        bundle = super()._repr_mimebundle_(**kwargs) or {}
+        bundle["text/plain"] = NOT_RUNNING
+        png = self._still() if callable(self._still) else None
+        if png:
+            bundle["image/png"] = base64.b64encode(png).decode("ascii")
+        return bundle
 
 
 class Explorer:
@@ -28,14 +58,17 @@ class Explorer:
         # the figure is shown as a PNG in an Image widget that each update overwrites: one
         # render per change (the inline backend's display() would render twice, for its tight
         # bounding box) and no flicker of a cleared output
-        self.image = W.Image(format="png")
+        self.image = W.Image(format="png", layout=W.Layout(width="100%", max_width="1000px"))
         self.image.add_class("flexarm-figure")
+        self.stale = False
         self.message = W.HTML()
         self.error: str | None = None
         self.n_updates = 0
         self._wired = False
 
     def _safe_update(self, **values):
+        if getattr(self, "_holding", False):
+            return
         try:
             self.draw(**values)
             self.error = None
@@ -44,10 +77,30 @@ class Explorer:
             self.error = f"{type(exc).__name__}: {exc}"
             self.message.value = (f"<pre style='color:#b00020'>Could not update: "
                                   f"{self.error}</pre>")
+            self.mark_stale(True)
             return
+        self.mark_stale(False)
         self.n_updates += 1
         self.image.value = self.render()
-        self.image.layout.width = f"{int(self.fig.get_figwidth() * self.fig.dpi)}px"
+
+    #: CSS class an explorer's parts carry while they show results older than the sliders
+    STALE = "flexarm-stale"
+
+    def stale_parts(self) -> list:
+        """The widgets whose content belongs to the last good slider values."""
+        return [self.image]
+
+    def mark_stale(self, stale: bool) -> None:
+        """Grey out (and mark with the class ``flexarm-stale``) the figure and metrics after a
+        failed update, so that nobody reads old numbers as new; cleared by the next good one."""
+        self.stale = stale
+        for part in self.stale_parts():
+            if stale:
+                part.add_class(self.STALE)
+                part.layout.opacity = "0.35"
+            else:
+                part.remove_class(self.STALE)
+                part.layout.opacity = "1"
 
     def render(self) -> bytes:
         """The figure as PNG bytes, as the Image widget shows it."""
@@ -59,15 +112,27 @@ class Explorer:
         """The assembled explorer (controls, message area, figure) wired to ``draw``."""
         out = W.interactive_output(self._safe_update, self.controls)
         self._wired = True
-        return W.VBox([W.HBox(list(self.controls.values())), self.message, self.image, out])
+        self._fit_image()
+        return ExplorerWidget([W.HBox(list(self.controls.values())), self.message, self.image, out],
+                              still=lambda: self.image.value)
+
+    def _fit_image(self) -> None:
+        """The figure takes the page's width, up to its own pixel width (never blurred by
+        upscaling)."""
+        self.image.layout.max_width = f"{int(self.fig.get_figwidth() * self.fig.dpi)}px"
 
     def set(self, **values):
-        """Set slider values programmatically (as a student would) and redraw."""
+        """Set slider values programmatically (as a student would, or a preset button) and
+        redraw once, however many sliders moved."""
         changed = False
-        for name, value in values.items():
-            changed |= self.controls[name].value != value
-            self.controls[name].value = value
-        if not (self._wired and changed):      # a wired widget redraws through its observer
+        self._holding = True                   # the sliders' observers wait for the last one
+        try:
+            for name, value in values.items():
+                changed |= self.controls[name].value != value
+                self.controls[name].value = value
+        finally:
+            self._holding = False
+        if changed or not self._wired:
             self._safe_update(**{n: w.value for n, w in self.controls.items()})
 
 
@@ -129,6 +194,27 @@ EXPLORER_WINDOW = (1.0, 2.0)    # s
 _MAX_POINTS = 3000              # points per drawn line
 
 
+def slider_value(name: str, value, lo: float, hi: float, rel: float = 1e-9) -> float:
+    """A slider value checked against [lo, hi], snapped onto the end it misses by rounding.
+
+    A log slider's ends are computed as 10**log10(x) (for 20 that is 20.000000000000004), so a
+    value within ``rel`` of an end is that end; anything further out is refused with the name
+    and the range.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not math.isfinite(value):
+        raise ValueError(f"{name} must be a number in [{lo:g}, {hi:g}], got {value!r}")
+    value = float(value)
+    tol = rel * max(abs(lo), abs(hi), 1.0)
+    if lo - tol <= value < lo:
+        value = lo
+    elif hi < value <= hi + tol:
+        value = hi
+    if not lo <= value <= hi:
+        raise ValueError(f"{name} must be in [{lo:g}, {hi:g}], got {value!r}")
+    return value
+
+
 def explorer_run(delta_ms: float = 1.0, frequency_hz: float = 4.15, amplitude: float = 0.5,
                  taylor_order: int = 1, boundary: float = 0.05, controller: str = "SMCDE"):
     """The simulation behind the explorer: Fig. 5's arm and gains, the arm at rest on its
@@ -156,9 +242,11 @@ def explorer_run(delta_ms: float = 1.0, frequency_hz: float = 4.15, amplitude: f
 
     checks = [("delta_ms", delta_ms, 0.1, 20.0), ("frequency_hz", frequency_hz, 0.5, 40.0),
               ("amplitude", amplitude, 0.0, 2.0), ("boundary", boundary, 0.0, 5.0)]
+    values = {}
     for name, value, lo, hi in checks:
-        if not (isinstance(value, (int, float)) and lo <= value <= hi):
-            raise ValueError(f"{name} must be in [{lo}, {hi}], got {value!r}")
+        values[name] = slider_value(name, value, lo, hi)
+    delta_ms, frequency_hz, amplitude, boundary = (values[n] for n in
+                                                  ("delta_ms", "frequency_hz", "amplitude", "boundary"))
     if controller not in ("SMC", "SMCDE"):
         raise ValueError(f"controller must be 'SMC' or 'SMCDE', got {controller!r}")
     delta = delta_ms * 1e-3
@@ -172,12 +260,37 @@ def explorer_run(delta_ms: float = 1.0, frequency_hz: float = 4.15, amplitude: f
     return result, result.metrics(window=EXPLORER_WINDOW)
 
 
+def readable_unit(values, unit: str) -> tuple[str, float]:
+    """(unit label, scale) that keeps the largest |value| between about 0.1 and 1000:
+    m -> mm or um, N m -> mN m where the values are that small."""
+    peak = float(np.nanmax(np.abs(values))) if np.size(values) else 0.0
+    if unit == "m":
+        return ("µm", 1e6) if peak < 1e-4 else ("mm", 1e3)
+    if unit == "N m":
+        return ("mN m", 1e3) if peak < 0.1 else ("N m", 1.0)
+    return unit, 1.0
+
+
+def explorer_title(values: dict) -> str:
+    """The figure title, with the values as the sliders show them (3 significant digits)."""
+    law = "sgn" if values["boundary"] == 0 else f"sat(s/{values['boundary']:.3g})"
+    est = f", Taylor order {int(values['taylor_order'])}" if values["controller"] == "SMCDE" else ""
+    from .scenarios import get_scenario
+    k = get_scenario("fig5").k
+    return (f"{values['controller']}: k = {k:g} N m, {law}, δ = {values['delta_ms']:.3g} ms{est}\n"
+            f"d = {values['amplitude']:.3g} sin(2π {values['frequency_hz']:.3g} t) N m")
+
+
 def metrics_html(metrics: dict) -> str:
     """The explorer's metrics panel."""
-    rows = [("vibration RMS", f"{1e3 * metrics['vibration_rms']:.3f} mm"),
-            ("tip RMS", f"{1e3 * metrics['tip_rms']:.3f} mm"),
-            ("estimation error RMS (continuous)", f"{metrics['est_error_rms']:.4f} N m"),
-            ("estimation error RMS (at samples)", f"{metrics['est_error_samples_rms']:.4f} N m"),
+    def show(value, unit):
+        label, scale = readable_unit(np.array([value]), unit)
+        return f"{scale * value:.3g} {label}"
+
+    rows = [("vibration RMS", show(metrics["vibration_rms"], "m")),
+            ("tip RMS", show(metrics["tip_rms"], "m")),
+            ("estimation error RMS (continuous)", show(metrics["est_error_rms"], "N m")),
+            ("estimation error RMS (at samples)", show(metrics["est_error_samples_rms"], "N m")),
             ("torque RMS", f"{metrics['u_rms']:.3f} N m"),
             ("chattering", f"{metrics['chattering']:.1f} N m/s")]
     body = "".join(f"<tr><td>{a}</td><td style='text-align:right'><b>{b}</b></td></tr>" for a, b in rows)
@@ -215,10 +328,19 @@ class DeltaFrequencyExplorer(Explorer):
             w.add_class(f"flexarm-{name.replace('_', '-')}")
         self.metrics_box = W.HTML()
         self.metrics_box.add_class("flexarm-metrics-box")
+        self.presets = {}
+        for label, (delta, f_hz) in operating_points().items():
+            button = W.Button(description=label, tooltip=f"the paper's {label}: delta = {delta * 1e3:g} ms, "
+                              f"{f_hz:g} Hz, A = 0.5 N m, SMCDE order 1, boundary 0.05",
+                              layout=W.Layout(width="80px"))
+            button.add_class(f"flexarm-preset-{label.lower().replace('. ', '')}")
+            button.on_click(lambda _, d=delta, f=f_hz: self.set(**{**EXPLORER_DEFAULTS, "delta_ms": d * 1e3,
+                                                                  "frequency_hz": f}))
+            self.presets[label] = button
         # fixed margins, no layout engine: a constrained layout recomputed on every redraw
         # would double the time a slider takes to answer
-        self.fig, self.axes = plt.subplots(4, 1, figsize=(7.5, 6.4), sharex=True)
-        self.fig.subplots_adjust(left=0.12, right=0.98, top=0.92, bottom=0.08, hspace=0.12)
+        self.fig, self.axes = plt.subplots(4, 1, figsize=(9.6, 6.4), sharex=True)
+        self.fig.subplots_adjust(left=0.10, right=0.985, top=0.92, bottom=0.08, hspace=0.12)
         plt.close(self.fig)
         result, metrics = explorer_run(**v)
         self._make_artists(result)
@@ -242,18 +364,26 @@ class DeltaFrequencyExplorer(Explorer):
     def _apply(self, result, metrics, values):
         stride = max(1, int(np.ceil(len(result.t) / _MAX_POINTS)))
         t = result.t[::stride]
-        self.line_tip.set_data(t, 1e3 * result.tip[::stride])
+        tip_unit, tip_scale = readable_unit(result.tip, "m")
+        err = result.d - result.d_est
+        err_unit, err_scale = readable_unit(err, "N m")
+        self.line_tip.set_data(t, tip_scale * result.tip[::stride])
         self.line_u.set_data(t, result.u[::stride])
         self.line_d.set_data(t, result.d[::stride])
         self.line_de.set_data(t, result.d_est[::stride])
-        self.line_err.set_data(t, (result.d - result.d_est)[::stride])
+        self.line_err.set_data(t, err_scale * err[::stride])
+        self.axes[0].set_ylabel(f"tip [{tip_unit}]")
+        self.axes[3].set_ylabel(rf"$d-d_{{est}}$ [{err_unit}]")
         for a in self.axes:
             a.relim()
             a.autoscale_view()
         self.axes[-1].set_xlim(0, result.t_final)
-        self.title.set_text(result.controller + "\n" + result.disturbance)
+        self.title.set_text(explorer_title({**EXPLORER_DEFAULTS, **values}))
         self.metrics = metrics
         self.metrics_box.value = metrics_html(metrics)
+
+    def stale_parts(self) -> list:
+        return [self.image, self.metrics_box]
 
     def draw(self, **values):
         result, metrics = explorer_run(**values)
@@ -263,7 +393,10 @@ class DeltaFrequencyExplorer(Explorer):
     def widget(self) -> W.Widget:
         out = W.interactive_output(self._safe_update, self.controls)
         self._wired = True
+        self._fit_image()
         c = self.controls
         left = W.VBox([c["delta_ms"], c["frequency_hz"], c["amplitude"]])
-        right = W.VBox([c["taylor_order"], c["boundary"], c["controller"]])
-        return W.VBox([W.HBox([left, right, self.metrics_box]), self.message, self.image, out])
+        right = W.VBox([c["taylor_order"], c["boundary"], c["controller"],
+                        W.HBox([W.Label("the paper:"), *self.presets.values()])])
+        return ExplorerWidget([W.HBox([left, right, self.metrics_box]), self.message, self.image, out],
+                              still=lambda: self.image.value)

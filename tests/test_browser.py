@@ -1,17 +1,24 @@
-"""End to end: the explorer served by Voila, driven in headless Chromium by Playwright.
+"""End to end, in headless Chromium driven by Playwright: the explorer page served by Voila, and
+the course in JupyterLab as ``make lab`` serves it to a new user.
 
 Needs Debian's ``chromium`` (``/usr/bin/chromium``, or CHROMIUM=path); Playwright drives it via
 ``executable_path`` and downloads no browser. Skipped when no browser is installed, unless
-FLEXARM_REQUIRE_BROWSER=1 (CI sets it, so there a missing browser is a failure).
+FLEXARM_REQUIRE_BROWSER=1 (CI sets it, so there a missing browser is a failure). Every request
+the pages make is recorded: any that leaves this machine fails the test (the course must work
+offline in a lecture hall).
 """
+import json
 import os
 import shutil
 import socket
+import statistics
 import subprocess
 import sys
 import time
 import urllib.request
+from contextlib import contextmanager
 from pathlib import Path
+from urllib.parse import urlparse
 
 import pytest
 
@@ -20,6 +27,7 @@ CHROMIUM = os.environ.get("CHROMIUM") or shutil.which("chromium") or "/usr/bin/c
 REQUIRED = os.environ.get("FLEXARM_REQUIRE_BROWSER") == "1"
 FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+LOCAL = {"127.0.0.1", "localhost", ""}
 
 
 def _missing():
@@ -45,34 +53,76 @@ def _free_port():
         return s.getsockname()[1]
 
 
-@pytest.fixture(scope="module")
-def app_url(tmp_path_factory):
-    port = _free_port()
-    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
-    log = open(tmp_path_factory.mktemp("voila") / "voila.log", "w")
-    voila = Path(sys.executable).with_name("voila")
-    proc = subprocess.Popen([str(voila), "app/explorer.ipynb", f"--port={port}", "--no-browser",
-                             "--Voila.ip=127.0.0.1"], cwd=ROOT, env=env, stdout=log,
-                            stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}/"
-    deadline = time.monotonic() + 60
+def _wait_http(url, proc, timeout=90):
+    deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            pytest.fail(f"server exited with {proc.returncode}")
         try:
             with urllib.request.urlopen(url, timeout=2) as r:
                 if r.status == 200:
-                    break
+                    return
         except OSError:
             time.sleep(0.5)
-    else:
-        proc.terminate()
-        pytest.fail("Voila did not answer within 60 s")
-    yield url
-    proc.terminate()
+    pytest.fail(f"{url} did not answer within {timeout} s")
+
+
+@contextmanager
+def _server(cmd, url_path, log_dir, env_extra=None):
+    port = _free_port()
+    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+    env.update(env_extra or {})
+    log = open(log_dir / f"server-{port}.log", "w")
+    proc = subprocess.Popen([*cmd, f"--port={port}"], cwd=ROOT, env=env, stdout=log,
+                            stderr=subprocess.STDOUT)
+    url = f"http://127.0.0.1:{port}/"
     try:
-        proc.wait(timeout=10)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-    log.close()
+        _wait_http(url + url_path, proc)
+        yield url
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+        log.close()
+
+
+def _voila(log_dir, preheat=True):
+    """The explorer page as ``make app`` serves it (voila.json in the repository root)."""
+    cmd = [str(Path(sys.executable).with_name("voila")), "app/explorer.ipynb"]
+    if not preheat:
+        cmd.append("--VoilaConfiguration.preheat_kernel=False")
+    return _server(cmd, "", log_dir)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    from playwright.sync_api import sync_playwright
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
+        yield b
+        b.close()
+
+
+def _recording_page(browser, width=1200, height=1000):
+    """A page that records every request that leaves 127.0.0.1 into ``page.outside``."""
+    page = browser.new_page(viewport={"width": width, "height": height})
+    page.outside = []
+
+    def record(request):
+        u = urlparse(request.url)
+        if u.scheme in ("http", "https", "ws", "wss") and u.hostname not in LOCAL:
+            page.outside.append(request.url)
+    page.on("request", record)
+    return page
+
+
+@pytest.fixture(scope="module")
+def app_url(tmp_path_factory):
+    with _voila(tmp_path_factory.mktemp("voila")) as url:
+        time.sleep(3)                                   # let the pool heat its kernel
+        yield url
 
 
 def _set_slider(page, css_class, text):
@@ -93,37 +143,170 @@ def _wait_change(page, selector, old, attr=None, timeout=30.0):
     raise AssertionError(f"{selector} did not change within {timeout} s")
 
 
-def test_sliders_change_plot_and_metrics(app_url):
-    from playwright.sync_api import sync_playwright
+def _error_value(text):
+    """The continuous estimation error of the metrics panel, in N m ("2.79 mN m" -> 0.00279)."""
+    line = next(l for l in text.splitlines() if "continuous" in l)
+    value, unit = line.split(")")[-1].split(None, 1)
+    return float(value) * {"N m": 1.0, "mN m": 1e-3}[unit.strip()]
 
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
-        try:
-            page = browser.new_page(viewport={"width": 1200, "height": 1000})
-            page.goto(app_url, timeout=60_000)
-            page.wait_for_selector(".flexarm-metrics-box table", timeout=60_000)
-            page.wait_for_selector("img.flexarm-figure", timeout=60_000)
-            metrics0 = page.inner_text(".flexarm-metrics-box")
-            img0 = page.get_attribute("img.flexarm-figure", "src")
-            assert "estimation error" in metrics0
 
-            _set_slider(page, "flexarm-delta-ms", "4")
-            metrics1 = _wait_change(page, ".flexarm-metrics-box", metrics0)
-            img1 = _wait_change(page, "img.flexarm-figure", img0, attr="src")
-            assert page.locator(".flexarm-delta-ms .widget-readout").inner_text().startswith("4")
+def test_sliders_change_plot_and_metrics(app_url, browser):
+    page = _recording_page(browser)
+    try:
+        page.goto(app_url, timeout=60_000)
+        page.wait_for_selector(".flexarm-metrics-box table", timeout=60_000)
+        page.wait_for_selector("img.flexarm-figure[src]", timeout=60_000)
+        metrics0 = page.inner_text(".flexarm-metrics-box")
+        img0 = page.get_attribute("img.flexarm-figure", "src")
+        assert "estimation error" in metrics0
 
-            _set_slider(page, "flexarm-frequency-hz", "12")
-            metrics2 = _wait_change(page, ".flexarm-metrics-box", metrics1)
-            _wait_change(page, "img.flexarm-figure", img1, attr="src")
-            assert "12" in page.locator(".flexarm-frequency-hz .widget-readout").inner_text()
+        _set_slider(page, "flexarm-delta-ms", "4")
+        metrics1 = _wait_change(page, ".flexarm-metrics-box", metrics0)
+        img1 = _wait_change(page, "img.flexarm-figure", img0, attr="src")
+        assert page.locator(".flexarm-delta-ms .widget-readout").inner_text().startswith("4")
 
-            def error_of(text):
-                line = next(l for l in text.splitlines() if "continuous" in l)
-                return float(line.split()[-3])          # "... 0.0113 N m"
+        _set_slider(page, "flexarm-frequency-hz", "12")
+        metrics2 = _wait_change(page, ".flexarm-metrics-box", metrics1)
+        img2 = _wait_change(page, "img.flexarm-figure", img1, attr="src")
+        assert "12" in page.locator(".flexarm-frequency-hz .widget-readout").inner_text()
 
-            # the error law: four times delta, then about three times the frequency
-            assert error_of(metrics1) > 2 * error_of(metrics0)
-            assert error_of(metrics2) > 1.5 * error_of(metrics1)
-            assert not page.locator(".flexarm-metrics-box").inner_text() == ""
-        finally:
-            browser.close()
+        # the error law: four times delta, then about three times the frequency
+        assert _error_value(metrics1) > 2 * _error_value(metrics0)
+        assert _error_value(metrics2) > 1.5 * _error_value(metrics1)
+
+        # the preset button goes back to the paper's Fig. 6: delta 1 ms, 10 Hz
+        page.click(".flexarm-preset-fig6")
+        _wait_change(page, "img.flexarm-figure", img2, attr="src")
+        assert page.locator(".flexarm-delta-ms .widget-readout").inner_text().startswith("1")
+        assert page.locator(".flexarm-frequency-hz .widget-readout").inner_text().startswith("10")
+
+        # the figure uses the page: wider than the controls' column, up to its pixel width
+        box = page.locator("img.flexarm-figure").bounding_box()
+        assert box["width"] >= 900
+        assert page.outside == [], f"requests that left the machine: {page.outside[:5]}"
+    finally:
+        page.close()
+
+
+def _first_render(browser, url):
+    """Seconds from navigation to the explorer's figure on screen."""
+    page = _recording_page(browser)
+    try:
+        t0 = time.monotonic()
+        page.goto(url, timeout=90_000)
+        page.wait_for_selector("img.flexarm-figure[src]", timeout=90_000)
+        elapsed = time.monotonic() - t0
+        assert page.outside == [], f"requests that left the machine: {page.outside[:5]}"
+        return elapsed
+    finally:
+        page.close()
+
+
+def test_preheated_page_shows_sooner_than_a_cold_one(browser, tmp_path):
+    """Time to first render, with voila.json's preheated kernel against a cold start, in the same
+    process (a ratio, not an absolute time); the numbers go to out/browser-timings.json."""
+    times = {}
+    for preheat in (False, True):
+        with _voila(tmp_path, preheat=preheat) as url:
+            runs = []
+            for _ in range(3):
+                time.sleep(4)                           # a reload after the pool has refilled
+                runs.append(_first_render(browser, url))
+            times["preheated" if preheat else "cold"] = runs
+    cold, hot = statistics.median(times["cold"]), statistics.median(times["preheated"])
+    out = ROOT / "out"
+    out.mkdir(exist_ok=True)
+    (out / "browser-timings.json").write_text(json.dumps(
+        {k: [round(v, 2) for v in vs] for k, vs in times.items()}, indent=1))
+    print(f"time to first render: cold {times['cold']}, preheated {times['preheated']}")
+    assert hot < 0.7 * cold, times
+
+
+# ------------------------------------------------------------------ JupyterLab, as make lab serves it
+@pytest.fixture(scope="module")
+def lab_url(tmp_path_factory):
+    """JupyterLab with make lab's flags, as a new user meets it: empty user settings and
+    workspaces (the course environment's overrides.json applies), no token."""
+    home = tmp_path_factory.mktemp("labuser")
+    make_flags = [f for f in _make_variable("LAB_FLAGS").split()]
+    cmd = [str(Path(sys.executable).with_name("jupyter")), "lab", *make_flags,
+           f"--LabApp.user_settings_dir={home / 'settings'}", f"--LabApp.workspaces_dir={home / 'ws'}",
+           "--IdentityProvider.token=", "--ServerApp.password=", "--ServerApp.disable_check_xsrf=True"]
+    with _server(cmd, "api", home, {"JUPYTER_RUNTIME_DIR": str(home / "runtime")}) as url:
+        yield url
+
+
+def _make_variable(name):
+    """The value of a Makefile variable, so that the test runs what make runs."""
+    out = subprocess.run(["make", "-s", "--no-print-directory", "-f", "Makefile", "-f", "-",
+                          "print-var"], input=f"print-var:\n\t@echo $({name})\n", cwd=ROOT,
+                         capture_output=True, text=True, check=True)
+    return out.stdout.strip()
+
+
+def test_lab_opens_on_the_course_with_the_repository_in_reach(lab_url, browser):
+    page = _recording_page(browser, 1400, 900)
+    try:
+        page.goto(lab_url, timeout=90_000)           # "/" goes where make lab's printed URL goes
+        page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=90_000)
+        assert "00_the_paper.ipynb" in page.url
+        page.wait_for_selector(".jp-Notebook h1:has-text('The paper this course is built on')", timeout=30_000)
+        page.click(".jp-BreadCrumbs-home")          # the server's root is the repository
+        page.wait_for_selector(".jp-DirListing-item:has-text('README.md')", timeout=20_000)
+        listing = page.inner_text(".jp-DirListing-content")
+        for entry in ("README.md", "data", "app", "notebooks"):
+            assert entry in listing
+        time.sleep(3)
+        assert "Jupyter news" not in page.inner_text("body")
+        assert page.outside == [], f"requests that left the machine: {page.outside[:5]}"
+    finally:
+        page.close()
+
+
+def _scroll_through(page):
+    """The text of the open notebook, collected while scrolling it from top to bottom (JupyterLab
+    renders cells lazily as they come into view)."""
+    texts = []
+    for _ in range(200):
+        texts.append(page.locator(".jp-Notebook").first.text_content() or "")
+        at_end = page.evaluate("""() => {
+            const n = document.querySelector('.jp-NotebookPanel .jp-WindowedPanel-outer');
+            if (!n) return true;
+            const before = n.scrollTop; n.scrollBy(0, 0.8 * n.clientHeight);
+            return n.scrollTop === before; }""")
+        page.wait_for_timeout(120)
+        if at_end:
+            break
+    page.evaluate("() => { const n = document.querySelector('.jp-NotebookPanel .jp-WindowedPanel-outer'); if (n) n.scrollTop = 0; }")
+    return "\n".join(texts)
+
+
+@pytest.mark.parametrize("notebook", ["01_beam_modes.ipynb", "05_delta_and_frequency.ipynb"])
+def test_lab_explorer_before_and_after_running(lab_url, browser, notebook):
+    page = _recording_page(browser, 1400, 900)
+    try:
+        page.goto(f"{lab_url}lab/tree/notebooks/{notebook}", timeout=90_000)
+        page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=90_000)
+        page.wait_for_timeout(2000)
+        text = _scroll_through(page)                   # what a student sees, scrolling down
+        assert "VBox(children" not in text and "HBox(children" not in text
+        assert "Run the notebook" in text
+        page.click(".lm-MenuBar-itemLabel:text-is('Run')")
+        page.click(".lm-Menu-itemLabel:text-is('Run All Cells')")
+        slider = ".flexarm-delta-ms" if notebook.startswith("05") else ".widget-slider"
+        page.wait_for_selector(f"{slider} .widget-readout", timeout=180_000)
+        page.wait_for_selector("img.flexarm-figure[src]", timeout=60_000)
+        img0 = page.get_attribute("img.flexarm-figure", "src")
+        page.locator(f"{slider} .widget-readout").first.scroll_into_view_if_needed()
+        readout = page.locator(f"{slider} .widget-readout").first
+        readout.click()
+        page.keyboard.press("Control+A")
+        page.keyboard.type("4" if notebook.startswith("05") else "1e-3")
+        page.keyboard.press("Enter")
+        deadline = time.monotonic() + 60
+        while page.get_attribute("img.flexarm-figure", "src") == img0:
+            assert time.monotonic() < deadline, "the figure did not change after moving the slider"
+            time.sleep(0.3)
+        assert page.outside == [], f"requests that left the machine: {page.outside[:5]}"
+    finally:
+        page.close()

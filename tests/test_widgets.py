@@ -92,3 +92,76 @@ def test_metrics_html_lists_every_metric():
     html = metrics_html(m)
     for word in ("vibration", "estimation error", "chattering"):
         assert word in html
+
+
+# ------------------------------------------------------------------ the first minutes
+def test_every_slider_end_is_accepted():
+    """A log slider's right end is 10**log10(20) = 20.000000000000004: it must be accepted."""
+    ex = DeltaFrequencyExplorer()
+    ex.widget()
+    for name, w in ex.controls.items():
+        if not hasattr(w, "min"):
+            continue
+        for end in ("min", "max"):
+            value = getattr(w, end)
+            if isinstance(w, __import__("ipywidgets").FloatLogSlider):
+                value = w.base ** value
+            ex.set(**{name: value})
+            assert ex.error is None, (name, end, ex.error)
+    assert 10 ** np.log10(20) != 20 and explorer_run(delta_ms=10 ** np.log10(20))[0].delta == 0.02
+
+
+def test_values_beyond_an_end_are_still_refused():
+    with pytest.raises(ValueError, match=r"delta_ms must be in \[0.1, 20\]"):
+        explorer_run(delta_ms=20.001)
+    with pytest.raises(ValueError, match="frequency_hz must be a number"):
+        explorer_run(frequency_hz="4")
+
+
+def test_after_an_error_figure_and_metrics_are_marked_stale():
+    ex = DeltaFrequencyExplorer()
+    ex.widget()
+    values = {n: w.value for n, w in ex.controls.items()}
+    ex._safe_update(**{**values, "delta_ms": 50.0})
+    assert ex.stale and "delta_ms" in ex.message.value
+    for part in (ex.image, ex.metrics_box):
+        assert "flexarm-stale" in part._dom_classes and part.layout.opacity == "0.35"
+    ex.set(delta_ms=2.0)
+    assert not ex.stale and "flexarm-stale" not in ex.metrics_box._dom_classes
+
+
+def test_title_shows_slider_values_rounded_and_units_stay_readable():
+    ex = DeltaFrequencyExplorer()
+    ex.widget()
+    ex.set(delta_ms=10 ** 0.1)                          # 1.2589254... on a log slider
+    assert "δ = 1.26 ms" in ex.title.get_text() and "1.2589" not in ex.title.get_text()
+    # at rest on its target the arm moves by micrometres: the axis says so, numbers stay > 0.1
+    assert ex.axes[0].get_ylabel() == "tip [µm]"
+    assert np.abs(ex.line_tip.get_ydata()).max() > 0.1
+    from flexarm_lib.widgets import readable_unit
+    assert readable_unit(np.array([2e-3]), "m") == ("mm", 1e3)
+    assert readable_unit(np.array([2e-5]), "m") == ("µm", 1e6)
+    assert readable_unit(np.array([0.3]), "N m") == ("N m", 1.0)
+
+
+def test_preset_buttons_jump_to_the_papers_operating_points():
+    ex = DeltaFrequencyExplorer(delta_ms=5.0, frequency_hz=20.0, taylor_order=0)
+    ex.widget()
+    n = ex.n_updates
+    ex.presets["Fig. 6"].click()
+    c = ex.controls
+    assert (c["delta_ms"].value, c["frequency_hz"].value, c["taylor_order"].value) == (1.0, 10.0, 1)
+    assert ex.n_updates == n + 1, "one redraw for the whole preset, not one per slider"
+    ex.presets["Fig. 5"].click()
+    assert c["frequency_hz"].value == 4.15 and "4.15" in ex.title.get_text()
+
+
+def test_unrun_notebook_shows_a_still_and_a_line_never_the_widget_repr():
+    from flexarm_lib.widgets import NOT_RUNNING
+    for ex in (DeltaFrequencyExplorer(), HubInertiaExplorer(fl.load_parameters("table1"))):
+        w = ex.widget()
+        bundle = w._repr_mimebundle_()
+        assert bundle["text/plain"] == NOT_RUNNING and "VBox" not in repr(w)
+        import base64
+        assert base64.b64decode(bundle["image/png"])[:8] == b"\x89PNG\r\n\x1a\n"
+        assert "application/vnd.jupyter.widget-view+json" in bundle
