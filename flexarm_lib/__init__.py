@@ -5,6 +5,7 @@ subjected to disturbances" (a Letter to the Editor; the course summarises it in
 notebooks/00_the_paper.ipynb). Each module is one box of the data flow:
 parameters -> modes -> models -> controllers -> simulator -> metrics -> plots / widgets.
 """
+from .exceptions import FlexarmError, SizeError
 from .parameters import (ArmParameters, ParameterError, available_parameter_sets,
                          load_controller_settings, load_parameters)
 from .modes import (ModeSet, calibrate_hub_inertia, characteristic_function,
@@ -16,7 +17,7 @@ from .models import (ArmModel, arm_model, control_model, flexible_frequency_resp
                      participation)
 
 __all__ = [
-    "ArmParameters", "ParameterError", "available_parameter_sets", "load_controller_settings",
+    "FlexarmError", "SizeError", "ArmParameters", "ParameterError", "available_parameter_sets", "load_controller_settings",
     "load_parameters", "ModeSet", "calibrate_hub_inertia", "characteristic_function",
     "characteristic_roots", "clamped_free_roots", "fem_frequencies",
     "frequencies_vs_hub_inertia", "hub_beam_modes",

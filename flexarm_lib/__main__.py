@@ -3,9 +3,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+from pathlib import Path
 
 from . import parameters
+from .exceptions import FlexarmError
 from .modes import calibrate_hub_inertia
 
 
@@ -15,7 +18,8 @@ def _calibrate(args) -> int:
     cal = calibrate_hub_inertia(base, target)
     src = parameters._resolve(args.source)
     raw = json.loads(src.read_text())
-    raw["name"] = f"{base.name}_calibrated"
+    stem = base.name[:-len("_calibrated")] if base.name.endswith("_calibrated") else base.name
+    raw["name"] = f"{stem}_calibrated"
     raw["description"] = (f"{base.name} with the hub inertia calibrated so that the hub-beam "
                           f"eigenproblem gives omega_1 = {target} rad/s; every other entry as in "
                           f"{src.name}.")
@@ -29,17 +33,52 @@ def _calibrate(args) -> int:
     if args.omega1 is not None:
         raw["parameters"]["omega1"]["value"] = target
         raw["parameters"]["omega1"]["source"] = "calibration target (python -m flexarm_lib calibrate --omega1)"
-    out = parameters.DATA_DIR / f"{base.name}_calibrated.json" if args.out is None else args.out
+    if args.out is None:
+        # never the shipped data by default: a new file under out/ (git ignores it)
+        out = Path("out") / f"{stem}_calibrated.json"
+        shipped = parameters.DATA_DIR / out.name
+        if args.force:
+            out = shipped
+        out.parent.mkdir(parents=True, exist_ok=True)
+    else:
+        out = _output_path(args.out, kind="file")
+        if not out.parent.is_dir():
+            raise CommandError(f"--out {args.out}: the folder {out.parent} does not exist")
+        if out.resolve().parent == parameters.DATA_DIR.resolve() and out.exists() and not args.force \
+                and out.name != f"{stem}_calibrated.json":
+            raise CommandError(f"--out {args.out} would overwrite the shipped parameter set "
+                               f"{out.name}; add --force if that is what you want")
     with open(out, "w") as fh:
         json.dump(raw, fh, indent=2)
         fh.write("\n")
     print(f"wrote {out}: hub_inertia = {cal.hub_inertia:.6e} kg m^2")
+    if args.out is None and not args.force:
+        print(f"(the shipped {parameters.DATA_DIR.name}/{out.name} is unchanged; "
+              f"--out {parameters.DATA_DIR.name}/{out.name} or --force replaces it)")
     return 0
+
+
+class CommandError(Exception):
+    """A command-line problem, reported in one line with exit code 2."""
+
+
+def _output_path(text: str, kind: str) -> Path:
+    """The --out argument as a path, refusing the empty string and a file where a folder must be."""
+    if not text or not text.strip():
+        raise CommandError("--out must name a " + ("folder" if kind == "folder" else "file")
+                           + ", got an empty string")
+    path = Path(text)
+    if kind == "folder":
+        for parent in [path, *path.parents]:
+            if parent.exists() and not parent.is_dir():
+                raise CommandError(f"--out {text}: {parent} is a file, not a folder")
+    elif path.is_dir():
+        raise CommandError(f"--out {text} is a folder; name the file to write")
+    return path
 
 
 def _reproduce(args) -> int:
     import csv
-    from pathlib import Path
 
     import matplotlib
     matplotlib.use("Agg")
@@ -48,8 +87,10 @@ def _reproduce(args) -> int:
     from .plots import plot_run
     from .scenarios import get_scenario, run_scenario, scenario_names
 
-    out = Path(args.out)
+    out = _output_path(args.out, kind="folder")
     out.mkdir(parents=True, exist_ok=True)
+    if not os.access(out, os.W_OK):
+        raise CommandError(f"--out {args.out}: the folder is not writable")
     rows = []
     for name in scenario_names():
         sc = get_scenario(name)
@@ -78,7 +119,11 @@ def main(argv=None) -> int:
     cal = sub.add_parser("calibrate", help="write the hub-inertia-calibrated parameter set")
     cal.add_argument("--source", default="table1")
     cal.add_argument("--omega1", type=float, default=None, help="target omega_1 [rad/s]")
-    cal.add_argument("--out", default=None)
+    cal.add_argument("--out", default=None,
+                     help="file to write (default: out/<set>_calibrated.json; the shipped data/ "
+                          "files are never overwritten by default)")
+    cal.add_argument("--force", action="store_true",
+                     help="write over the shipped data/<set>_calibrated.json")
     cal.set_defaults(func=_calibrate)
     rep = sub.add_parser("reproduce", help="figures (PNG) and a metrics table (CSV) of Figs 3-6")
     rep.add_argument("--out", default="out/reproduce", help="output folder (created)")
@@ -86,8 +131,12 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except parameters.ParameterError as exc:
+    except (FlexarmError, CommandError) as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
 
 

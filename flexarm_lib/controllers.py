@@ -16,11 +16,12 @@ from math import comb, factorial
 import numpy as np
 import scipy.linalg
 
-from ._checks import finite_number
+from .exceptions import FlexarmError
+from ._checks import finite_number, integer
 from .models import ArmModel
 
 
-class ControllerError(ValueError):
+class ControllerError(FlexarmError):
     """A controller was given a gain, period or option outside its allowed range."""
 
 
@@ -145,6 +146,9 @@ class SMC:
 
     def __init__(self, model: ArmModel, c=0.8931, k: float = 0.45, boundary: float | None = None,
                  delta: float = 1e-3):
+        if not isinstance(model, ArmModel):
+            raise ControllerError(f"model must be the control model, control_model(params) (an "
+                                  f"ArmModel), got {model!r}")
         self.model = model
         self.surface = c if isinstance(c, SlidingSurface) else SlidingSurface(c)
         self.k = _finite("k", k, nonnegative=True)
@@ -274,9 +278,7 @@ class SMCDE(SMC):
                  derivatives: str = "polynomial", jump_threshold: float | None = None):
         self.jump_threshold = None if jump_threshold is None else \
             _finite("jump_threshold", jump_threshold, positive=True)
-        if isinstance(taylor_order, bool) or not isinstance(taylor_order, (int, np.integer)):
-            raise ControllerError(f"taylor_order must be 0, 1, 2 or 3, got {taylor_order!r}")
-        self.taylor_order = int(taylor_order)
+        self.taylor_order = integer("taylor_order", taylor_order, 0, 3, ControllerError)
         self.derivatives = derivatives
         self._weights = [tuple(float(w) for w in extrapolation_weights(n, derivatives))
                          for n in range(self.taylor_order + 1)]
@@ -378,6 +380,13 @@ def design_surface(model: ArmModel, poles, c2: float = 0.8931) -> SlidingSurface
         raise ControllerError(f"poles must be three numbers (the sliding dynamics are third order), got {p.size}")
     if not np.all(np.isfinite(p)) or np.any(p.real >= 0):
         raise ControllerError(f"poles must be finite and in the open left half-plane, got {p.tolist()}")
+    fastest = 50.0 * float(model.omega[0])
+    if np.max(np.abs(p)) > fastest:
+        raise ControllerError(
+            f"poles must be slower than {fastest:.0f} rad/s (50 omega_1), got |p| up to "
+            f"{np.max(np.abs(p)):.3g} rad/s: the control model (3), with one flexible mode, "
+            f"describes the arm only well below its higher modes, and such a surface would need "
+            f"gradients of wildly different size")
     coeffs = np.poly(p)
     if np.max(np.abs(coeffs.imag)) > 1e-9 * np.max(np.abs(coeffs)):
         raise ControllerError("complex poles must come in conjugate pairs")
@@ -394,5 +403,11 @@ def design_surface(model: ArmModel, poles, c2: float = 0.8931) -> SlidingSurface
     rhs = -c2 * np.array([b1, 2 * z * w * b1, w * w * b1, 0.0])
     c1, c3, c4, K = np.linalg.solve(M, rhs)
     surf = SlidingSurface([c1, c2, c3, c4])
-    surf.input_gain(model)          # raises if g <= 0
+    try:
+        surf.input_gain(model)
+    except ControllerError:
+        raise ControllerError(
+            f"the poles {np.round(p, 4).tolist()} need c2 + c4 phi_1'(0) <= 0 (c = "
+            f"{np.round([c1, c2, c3, c4], 4).tolist()}): no switching gain k > 0 can reach that "
+            f"surface; choose slower poles or another c2") from None
     return surf

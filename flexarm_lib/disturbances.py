@@ -12,10 +12,11 @@ from typing import Callable
 
 import numpy as np
 
+from .exceptions import FlexarmError
 from ._checks import finite_number
 
 
-class DisturbanceError(ValueError):
+class DisturbanceError(FlexarmError):
     """A disturbance was given an amplitude, frequency or time outside its allowed range."""
 
 

@@ -17,7 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._checks import finite_number
 from .controllers import extrapolation_weights
+from .exceptions import FlexarmError
 
 
 def estimation_error_law(amplitude, omega, delta, taylor_order: int = 1,
@@ -41,7 +43,13 @@ def estimation_error_law(amplitude, omega, delta, taylor_order: int = 1,
         ``hold``, ``prediction``, ``total`` (continuous error, the RMS of d - d_est over time) and
         ``samples`` (at the sample instants), each broadcast to omega * delta.
     """
-    x = np.asarray(omega, dtype=float) * np.asarray(delta, dtype=float)
+    amplitude = finite_number("amplitude", amplitude, FlexarmError, nonnegative=True, unit="N m")
+    omega_a, delta_a = (np.asarray(v, dtype=float) for v in (omega, delta))
+    if not (np.all(np.isfinite(omega_a)) and np.all(omega_a >= 0)):
+        raise FlexarmError(f"omega must be finite and >= 0 rad/s, got {omega!r}")
+    if not (np.all(np.isfinite(delta_a)) and np.all(delta_a > 0)):
+        raise FlexarmError(f"delta must be finite and > 0 s, got {delta!r}")
+    x = omega_a * delta_a
     w = extrapolation_weights(taylor_order, derivatives)
     z = np.exp(-1j * x)
     P = sum(wj * z**j for j, wj in enumerate(w))

@@ -58,7 +58,9 @@ def compute_metrics(result, window=None, band: float = 1e-3) -> dict:
         ``tip_rms``, ``tip_peak`` [m]; ``settling_time`` [s] (NaN if never settled);
         ``est_error_rms``, ``est_error_peak`` (continuous), ``est_error_samples_rms`` [N m];
         ``u_rms`` [N m]; ``effort`` = integral u^2 dt [N^2 m^2 s]; ``chattering`` = total variation
-        of the held torque per second [N m/s]; ``s_rms``.
+        of the held torque per second [N m/s]; ``s_rms``; the validity flags ``aliased``
+        (a disturbance sine above the Nyquist frequency) and ``beyond_small_deflection`` (an
+        elastic tip deflection over 10 % of the length), 1.0 when raised, 0.0 otherwise.
     """
     t, mask = result.t, _window_mask(result.t, window)
     mk = _window_mask(result.t_k, window)
@@ -80,4 +82,37 @@ def compute_metrics(result, window=None, band: float = 1e-3) -> dict:
         "effort": float(np.sum(u**2) * result.delta),
         "chattering": total_variation(u) / span,
         "s_rms": rms(result.s[mask]),
+        # validity flags (1.0 = raised), over the whole run
+        "aliased": float(aliased(result)),
+        "beyond_small_deflection": float(beyond_small_deflection(result)),
     }
+
+
+#: the largest elastic tip deflection, as a fraction of the length, that the linear model
+#: (small deflections, Euler-Bernoulli) is trusted for
+SMALL_DEFLECTION = 0.1
+
+
+def aliased(result) -> bool:
+    """True when a disturbance sine lies above the Nyquist frequency pi / delta [rad/s]: the
+    estimator's averages then see an aliased, slower sinusoid and can do worse than no estimate."""
+    return bool(result.max_frequency > np.pi / result.delta)
+
+
+def beyond_small_deflection(result) -> bool:
+    """True when the elastic tip deflection anywhere in the run exceeds SMALL_DEFLECTION times
+    the length: the linear model (1)-(2) no longer describes that arm; read the numbers as a
+    sign of failure, not as a prediction."""
+    return bool(np.max(np.abs(result.vibration)) > SMALL_DEFLECTION * result.length)
+
+
+def validity_warnings(metrics: dict) -> list[str]:
+    """Plain sentences for the flags raised in ``metrics`` (empty when the run is valid)."""
+    out = []
+    if metrics.get("aliased"):
+        out.append("the disturbance frequency is above the Nyquist frequency 1/(2 delta): the "
+                   "estimator sees an aliased signal")
+    if metrics.get("beyond_small_deflection"):
+        out.append(f"the tip deflection exceeds {SMALL_DEFLECTION:.0%} of the length: outside the "
+                   "small-deflection model, the numbers are not physical")
+    return out

@@ -13,6 +13,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from .exceptions import FlexarmError
 from ._checks import finite_number
 
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
@@ -30,8 +31,41 @@ FIELDS: dict[str, tuple[str, str]] = {
 }
 
 
-class ParameterError(ValueError):
+class ParameterError(FlexarmError):
     """A parameter set is missing a field, or a value is outside its allowed range."""
+
+
+#: field -> (lo, hi): what a laboratory arm can have (SI units). Beyond these a value is almost
+#: always a unit slip (millimetres for metres, GPa for Pa); ``check_plausibility=False`` (or
+#: ``"check_plausibility": false`` in the JSON file) accepts an unusual arm.
+PLAUSIBLE: dict[str, tuple[float, float]] = {
+    "length": (0.05, 5.0),
+    "thickness": (1e-4, 0.05),
+    "width": (1e-3, 0.5),
+    "mass_per_length": (1e-3, 50.0),
+    "youngs_modulus": (1e8, 1e12),
+    "hub_inertia": (0.0, 1e3),
+    "omega1": (0.1, 1e4),
+}
+
+#: the unit slips worth suggesting: (factor to SI, what the value was probably in)
+_SLIPS = {"m": ((1e-3, "millimetres"), (1e-2, "centimetres")),
+          "Pa": ((1e9, "GPa"), (1e6, "MPa")),
+          "kg/m": ((1e-3, "g/m"),),
+          "kg m^2": ((1e-4, "kg cm^2"), (1e-7, "g cm^2")),
+          "rad/s": ((2 * math.pi, "Hz"),)}
+
+
+def _plausibility_message(field: str, value: float, where: str) -> str:
+    lo, hi = PLAUSIBLE[field]
+    unit, description = FIELDS[field]
+    msg = (f"{where}: '{field}' ({description}) = {value:g} {unit} is outside the range of a "
+           f"laboratory arm, {lo:g} to {hi:g} {unit}")
+    for factor, name in _SLIPS.get(unit, ()):
+        if lo <= value * factor <= hi:
+            msg += f"; was it given in {name}? {value:g} {name} = {value * factor:g} {unit}"
+            break
+    return msg + ". For an unusual arm pass check_plausibility=False (or set \"check_plausibility\": false in the file)."
 
 
 def _check_number(name: str, value: Any, where: str) -> float:
@@ -73,6 +107,7 @@ class ArmParameters:
     zeta1: float
     omega1: float
     name: str = "custom"
+    check_plausibility: bool = dataclasses.field(default=True, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         where = f"parameter set '{self.name}'"
@@ -94,6 +129,10 @@ class ArmParameters:
             raise ParameterError(
                 f"{where}: 'thickness' ({self.thickness} m) must not exceed 'width' "
                 f"({self.width} m): the beam bends about its weak axis")
+        if self.check_plausibility:
+            for field, (lo, hi) in PLAUSIBLE.items():
+                if not lo <= getattr(self, field) <= hi:
+                    raise ParameterError(_plausibility_message(field, getattr(self, field), where))
 
     # -- derived quantities ------------------------------------------------------------------
     @property
@@ -165,15 +204,8 @@ def load_parameters(name: str | Path = "table1") -> ArmParameters:
         Naming the file and the field: missing file or field, unknown field, a value that is
         not a finite number, a wrong unit, or a value outside its range.
     """
-    path = _resolve(name)
-    if not path.exists():
-        raise ParameterError(
-            f"no parameter file {path}; available sets: {', '.join(available_parameter_sets())}")
-    try:
-        raw = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise ParameterError(f"{path}: not valid JSON ({exc})") from None
-    block = raw.get("parameters") if isinstance(raw, dict) else None
+    raw, path = _read_json(name)
+    block = raw.get("parameters")
     if not isinstance(block, dict):
         raise ParameterError(f"{path}: expected a 'parameters' object")
     unknown = sorted(set(block) - set(FIELDS))
@@ -190,20 +222,49 @@ def load_parameters(name: str | Path = "table1") -> ArmParameters:
             raise ParameterError(
                 f"{path}: field '{field}' has unit {entry.get('unit')!r}; expected {unit!r}")
         values[field] = _check_number(field, entry["value"], str(path))
+    plausible = raw.get("check_plausibility", True)
+    if not isinstance(plausible, bool):
+        raise ParameterError(f"{path}: 'check_plausibility' must be true or false, got {plausible!r}")
     try:
-        return ArmParameters(**values, name=raw.get("name", path.stem))
+        return ArmParameters(**values, name=raw.get("name", path.stem), check_plausibility=plausible)
     except ParameterError as exc:
         raise ParameterError(f"{path}: {exc}") from None
 
 
+def _read_json(name: str | Path) -> tuple[dict, Path]:
+    """The JSON object of a parameter file, or ParameterError saying why it cannot be read."""
+    if not isinstance(name, (str, Path)):
+        raise ParameterError(f"a parameter set is a name under data/ or a path, got {name!r}")
+    path = _resolve(name)
+    if not path.exists():
+        raise ParameterError(
+            f"no parameter file {path}; available sets: {', '.join(available_parameter_sets())}")
+    if not path.is_file():
+        raise ParameterError(f"{path} is a directory, not a parameter file (data/<name>.json)")
+    try:
+        raw = json.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise ParameterError(f"{path}: not a UTF-8 text file (a parameter file is JSON)") from None
+    except json.JSONDecodeError as exc:
+        raise ParameterError(f"{path}: not valid JSON ({exc})") from None
+    except OSError as exc:
+        raise ParameterError(f"{path}: cannot be read ({exc.strerror})") from None
+    if not isinstance(raw, dict):
+        raise ParameterError(f"{path}: expected a JSON object")
+    return raw, path
+
+
 def load_controller_settings(name: str | Path = "table1") -> dict[str, float]:
     """The controller block of a parameter file (``k`` [N m], ``c`` [-], ``delta`` [s])."""
-    path = _resolve(name)
-    raw = json.loads(path.read_text())
+    raw, path = _read_json(name)
     block = raw.get("controller", {})
+    if not isinstance(block, dict):
+        raise ParameterError(f"{path}: 'controller' must be an object")
     out = {}
     for key in ("k", "c", "delta"):
         if key not in block:
             raise ParameterError(f"{path}: controller block is missing '{key}'")
+        if not isinstance(block[key], dict) or "value" not in block[key]:
+            raise ParameterError(f"{path}: controller field '{key}' must be an object with 'value' and 'unit'")
         out[key] = _check_number(key, block[key]["value"], str(path))
     return out

@@ -8,8 +8,10 @@ from functools import lru_cache
 
 import numpy as np
 
+from ._checks import finite_number, integer
 from .controllers import SMC, SMCDE, ControllerError
-from .disturbances import Disturbance, sine_disturbance, step_disturbance
+from .disturbances import Disturbance, DisturbanceError, sine_disturbance, step_disturbance
+from .exceptions import FlexarmError
 from .models import arm_model, control_model
 from .parameters import DATA_DIR, load_parameters
 from .simulator import simulate
@@ -26,6 +28,13 @@ def scenario_names() -> list[str]:
     return list(_raw()["scenarios"])
 
 
+class ScenarioError(FlexarmError):
+    """A scenario setting outside its allowed range."""
+
+
+_NEEDS = {"sine": ("amplitude", "frequency_hz"), "step": ("amplitude",)}
+
+
 def disturbance_from_spec(spec) -> Disturbance:
     """{"kind": "sine", "amplitude", "frequency_hz"} / {"kind": "step", "amplitude", "t_start"},
     a list of those (summed), or None."""
@@ -33,12 +42,19 @@ def disturbance_from_spec(spec) -> Disturbance:
         return Disturbance()
     if isinstance(spec, list):
         return sum((disturbance_from_spec(s) for s in spec), Disturbance())
+    if not isinstance(spec, dict):
+        raise DisturbanceError(f"a disturbance is a dict such as {{'kind': 'sine', 'amplitude': 0.5, "
+                               f"'frequency_hz': 4.15}}, got {spec!r}")
     kind = spec.get("kind")
+    if kind not in _NEEDS:
+        raise DisturbanceError(f"unknown disturbance kind {kind!r}; use 'sine' or 'step'")
+    missing = [key for key in _NEEDS[kind] if key not in spec]
+    if missing:
+        raise DisturbanceError(f"a {kind} disturbance needs {', '.join(repr(m) for m in missing)} "
+                               f"(amplitude in N m, frequency_hz in Hz), got {spec!r}")
     if kind == "sine":
         return sine_disturbance(spec["amplitude"], spec["frequency_hz"], spec.get("phase", 0.0))
-    if kind == "step":
-        return step_disturbance(spec["amplitude"], spec.get("t_start", 0.0))
-    raise ValueError(f"unknown disturbance kind {kind!r}; use 'sine' or 'step'")
+    return step_disturbance(spec["amplitude"], spec.get("t_start", 0.0))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -61,6 +77,29 @@ class Scenario:
     taylor_order: int
     window: tuple
     derivatives: str = "polynomial"
+
+    def __post_init__(self):
+        num = lambda name, **kw: object.__setattr__(
+            self, name, finite_number(name, getattr(self, name), ScenarioError, **kw))
+        num("x0_q0", lo=-math.pi, hi=math.pi, unit="rad")
+        num("t_final", positive=True, unit="s")
+        num("k", nonnegative=True, unit="N m")
+        num("delta", positive=True, unit="s")
+        if self.boundary is not None:
+            num("boundary", positive=True)
+        object.__setattr__(self, "taylor_order", integer("taylor_order", self.taylor_order, 0, 3,
+                                                         ScenarioError))
+        object.__setattr__(self, "plant_modes", integer("plant_modes", self.plant_modes, 1, 50,
+                                                        ScenarioError))
+        try:
+            t0, t1 = (finite_number("window", v, ScenarioError) for v in self.window)
+        except (TypeError, ValueError):
+            raise ScenarioError(f"window must be two times (t0, t1) in s, got {self.window!r}") from None
+        if not 0 <= t0 < t1:
+            raise ScenarioError(f"window must satisfy 0 <= t0 < t1, got {self.window!r}")
+        object.__setattr__(self, "window", (t0, t1))
+        if self.controller not in ("SMC", "SMCDE"):
+            raise ScenarioError(f"controller must be 'SMC' or 'SMCDE', got {self.controller!r}")
 
     def build(self):
         """(plant, controller, x0, disturbance) ready for :func:`~flexarm_lib.simulator.simulate`."""

@@ -26,10 +26,11 @@ import math
 import numpy as np
 import scipy.linalg
 
+from .exceptions import FlexarmError
 from .models import ArmModel
 
 
-class SensorError(ValueError):
+class SensorError(FlexarmError):
     """A sensor setting outside its allowed range."""
 
 

@@ -28,6 +28,8 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
+from ._checks import check_memory, finite_number, integer
+from .exceptions import FlexarmError
 from .disturbances import Disturbance, as_disturbance, evaluate_function
 from .models import ArmModel
 
@@ -35,7 +37,7 @@ DIVERGENCE_LIMIT = 1e4          # |state| beyond this (rad, m, modal units) is a
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(4)
 
 
-class SimulationError(ValueError):
+class SimulationError(FlexarmError):
     """Bad simulation input, or a run that diverged."""
 
 
@@ -175,6 +177,7 @@ class SimulationResult:
     controller: str
     disturbance: str
     length: float
+    max_frequency: float = 0.0      # highest sine frequency of the disturbance [rad/s] (NaN: unknown)
 
     @property
     def vibration(self) -> np.ndarray:
@@ -197,12 +200,10 @@ class SimulationResult:
 def _check_inputs(plant, controller, t_final, x0, substeps):
     if not isinstance(plant, ArmModel):
         raise SimulationError("plant must be an ArmModel (arm_model(...) or control_model(...))")
-    try:
-        t_final = float(t_final)
-    except (TypeError, ValueError):
-        raise SimulationError(f"t_final must be a positive number of seconds, got {t_final!r}") from None
-    if not (math.isfinite(t_final) and t_final > 0):
-        raise SimulationError(f"t_final must be a positive finite number of seconds, got {t_final!r}")
+    if not all(hasattr(controller, a) for a in ("delta", "reset", "step", "surface", "describe")):
+        raise SimulationError(f"controller must be a digital controller such as SMC(model) or "
+                              f"SMCDE(model) (with delta, reset, step), got {controller!r}")
+    t_final = finite_number("t_final", t_final, SimulationError, positive=True, unit="s")
     delta = controller.delta
     if not (math.isfinite(delta) and 0 < delta <= t_final):
         raise SimulationError(f"the controller's delta must be in (0, t_final = {t_final}] s, got {delta!r}")
@@ -218,8 +219,11 @@ def _check_inputs(plant, controller, t_final, x0, substeps):
             f"x0 must have {nx} entries (the plant's state {plant.state_names}), got {x0.size}")
     if not np.all(np.isfinite(x0)):
         raise SimulationError("x0 must be finite")
-    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or not 1 <= substeps <= 1000:
-        raise SimulationError(f"substeps must be an integer in 1..1000, got {substeps!r}")
+    substeps = integer("substeps", substeps, 1, 1000, SimulationError)
+    # the fine-grid arrays (disturbance response, states, outputs): refuse before allocating
+    check_memory(8.0 * n_periods * (substeps + 1) * (3 * nx + 8),
+                 f"a run of {t_final:g} s at delta = {delta:g} s with {substeps} output points per period",
+                 "shorten t_final, or use fewer output points per period (substeps), or a larger delta")
     return t_final, delta, n_periods, x0
 
 
@@ -264,8 +268,9 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
         For bad input, or when the run diverges.
     """
     t_final, delta, N, x0 = _check_inputs(plant, controller, t_final, x0, substeps)
-    if torque_limit is not None and not (math.isfinite(torque_limit) and torque_limit > 0):
-        raise SimulationError(f"torque_limit must be > 0 N m, got {torque_limit!r}")
+    if torque_limit is not None:
+        torque_limit = finite_number("torque_limit", torque_limit, SimulationError, positive=True,
+                                     unit="N m")
     dist = as_disturbance(disturbance)
     disc = discretise(plant.A, plant.B, delta, substeps)
     W = disturbance_response(disc, dist, N)
@@ -296,7 +301,8 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
         t=t_fine, x=x_fine, tip=y[:, 0], hub_angle=y[:, 1], u=hold(U), d=dist(t_fine),
         d_est=hold(DE), s=x_fine[:, :4] @ c, t_k=t_k, x_k=X, u_k=U, s_k=S, d_est_k=DE,
         d_avg_k=DA, d_k=dist(t_k), delta=delta, controller=controller.describe(),
-        disturbance=dist.describe(), length=plant.params.length)
+        disturbance=dist.describe(), length=plant.params.length,
+        max_frequency=max((w for _, w, _ in dist.sines), default=0.0) if not dist.functions else math.nan)
 
 
 def _record(controller, k, U, S, DE, DA, u):

@@ -19,7 +19,10 @@ import math
 
 import numpy as np
 
+from ._checks import check_memory, finite_number
 from .controllers import SMCDE, extrapolation_weights
+from .exceptions import FlexarmError
+from .progress import Progress
 from .scenarios import get_scenario
 from .simulator import DIVERGENCE_LIMIT, sine_exosystem, zoh
 
@@ -29,7 +32,7 @@ SWEEP_METRICS = ("vibration_rms", "tip_rms", "est_error_rms", "est_error_samples
 _CHUNK = 128
 
 
-class SweepError(ValueError):
+class SweepError(FlexarmError):
     """Bad sweep input."""
 
 
@@ -96,7 +99,7 @@ def _period_integrals(omega, delta):
 
 
 def sweep(scenario: str, delta, frequency_hz, amplitude: float | None = None,
-          **overrides) -> SweepResult:
+          progress: bool | None = None, **overrides) -> SweepResult:
     """Run a named experiment over a grid of estimation periods and disturbance frequencies.
 
     Parameters
@@ -111,6 +114,8 @@ def sweep(scenario: str, delta, frequency_hz, amplitude: float | None = None,
         amplitude sin(2 pi f t).
     amplitude : float, optional
         [N m]; default the scenario's sine amplitude (0.5 N m if it has none).
+    progress : bool or None
+        Show a progress bar; None (default): in a notebook, for a sweep estimated above 2 s.
     **overrides
         Any scenario setting (``controller="SMC"``, ``taylor_order=2``, ``boundary=0.1``, ``k``,
         ``x0_q0``, ``t_final``, ``window`` ...).
@@ -118,15 +123,21 @@ def sweep(scenario: str, delta, frequency_hz, amplitude: float | None = None,
     Returns
     -------
     SweepResult
+
+    Raises
+    ------
+    SweepError
+        For a grid or amplitude outside its range.
+    SizeError
+        For a grid whose arrays would exceed the memory budget (1 GB by default; see
+        :func:`flexarm_lib._checks.memory_limit`), before anything is allocated.
     """
     base = get_scenario(scenario, **{k: v for k, v in overrides.items() if k != "disturbance"})
     deltas = _as_grid("delta", delta, 1e-5, 0.1)
     freqs = _as_grid("frequency_hz", frequency_hz, 0.0, 500.0)
     if amplitude is None:
         amplitude = base.disturbance.sines[0][0] if base.disturbance.sines else 0.5
-    amplitude = float(amplitude)
-    if not math.isfinite(amplitude):
-        raise SweepError(f"amplitude must be finite, got {amplitude!r}")
+    amplitude = finite_number("amplitude", amplitude, SweepError, unit="N m")
     if np.any(deltas > base.t_final):
         raise SweepError(f"every delta must be <= t_final = {base.t_final} s")
     t0, t1 = base.window
@@ -137,6 +148,11 @@ def sweep(scenario: str, delta, frequency_hz, amplitude: float | None = None,
     K = np.array(ctl._K)
     g, kgain, boundary = ctl.g, ctl.k, ctl.boundary
 
+    # the per-case matrices and chunk buffers: refuse before allocating
+    n_cases = deltas.size * freqs.size
+    check_memory(8.0 * n_cases * ((plant.n_states + 2) ** 2 + (_CHUNK + 2) * (plant.n_states + 4) + 40),
+                 f"a sweep of {deltas.size} x {freqs.size} = {n_cases} cases",
+                 "use fewer deltas or frequencies (or split the grid into several sweeps)")
     # cases, sorted by sample count (longest first)
     dd, ff = np.meshgrid(deltas, freqs, indexing="ij")
     dd, ff = dd.ravel(), ff.ravel()
@@ -185,7 +201,10 @@ def sweep(scenario: str, delta, frequency_hz, amplitude: float | None = None,
     buf_u = np.empty((_CHUNK, nc))
     buf_de = np.empty((_CHUNK, nc))
     u_last = np.full(nc, np.nan)                       # last torque of the previous chunk
-    with np.errstate(over="ignore", invalid="ignore"):
+    # a deterministic estimate of the run time (case-steps and steps), for the progress bar
+    estimate_s = float(np.sum(counts)) / 4e6 + Nmax * 3e-5
+    with np.errstate(over="ignore", invalid="ignore"), \
+            Progress(Nmax, f"sweep {deltas.size} x {freqs.size}", progress, estimate_s) as bar:
         while k < Nmax:
             na = int(np.sum(counts > k))               # active cases: a leading slice
             seg_end = int(counts[na - 1])
@@ -226,6 +245,7 @@ def sweep(scenario: str, delta, frequency_hz, amplitude: float | None = None,
                     Ha[:, bad] = 0.0
                     sp[bad] = up[bad] = uq[bad] = 0.0
                 k += L
+                bar.update(k)
 
     nw = n_window.astype(float)
     out = {

@@ -19,6 +19,7 @@ import numpy as np
 
 from .modes import hub_beam_modes
 from .parameters import ArmParameters
+from .metrics import validity_warnings
 from .scenarios import operating_points
 
 
@@ -70,9 +71,10 @@ class Explorer:
         if getattr(self, "_holding", False):
             return
         try:
+            self.notice = ""
             self.draw(**values)
             self.error = None
-            self.message.value = ""
+            self.message.value = self.notice          # a warning about the new values, or nothing
         except Exception as exc:  # shown to the student, never raised into the widget loop
             self.error = f"{type(exc).__name__}: {exc}"
             self.message.value = (f"<pre style='color:#b00020'>Could not update: "
@@ -381,6 +383,9 @@ class DeltaFrequencyExplorer(Explorer):
         self.title.set_text(explorer_title({**EXPLORER_DEFAULTS, **values}))
         self.metrics = metrics
         self.metrics_box.value = metrics_html(metrics)
+        warnings = validity_warnings(metrics)
+        self.notice = "".join(f"<div class='flexarm-warning' style='color:#8a5300'>&#9888; {w}.</div>"
+                              for w in warnings)
 
     def stale_parts(self) -> list:
         return [self.image, self.metrics_box]

@@ -28,6 +28,7 @@ REQUIRED = os.environ.get("FLEXARM_REQUIRE_BROWSER") == "1"
 FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 LOCAL = {"127.0.0.1", "localhost", ""}
+NB = ".jp-NotebookPanel:not(.lm-mod-hidden) .jp-Notebook"      # the notebook on screen in JupyterLab
 
 
 def _missing():
@@ -268,16 +269,16 @@ def _scroll_through(page):
     renders cells lazily as they come into view)."""
     texts = []
     for _ in range(200):
-        texts.append(page.locator(".jp-Notebook").first.text_content() or "")
+        texts.append(page.locator(NB).first.text_content() or "")
         at_end = page.evaluate("""() => {
-            const n = document.querySelector('.jp-NotebookPanel .jp-WindowedPanel-outer');
+            const n = document.querySelector('.jp-NotebookPanel:not(.lm-mod-hidden) .jp-WindowedPanel-outer');
             if (!n) return true;
             const before = n.scrollTop; n.scrollBy(0, 0.8 * n.clientHeight);
             return n.scrollTop === before; }""")
         page.wait_for_timeout(120)
         if at_end:
             break
-    page.evaluate("() => { const n = document.querySelector('.jp-NotebookPanel .jp-WindowedPanel-outer'); if (n) n.scrollTop = 0; }")
+    page.evaluate("() => { const n = document.querySelector('.jp-NotebookPanel:not(.lm-mod-hidden) .jp-WindowedPanel-outer'); if (n) n.scrollTop = 0; }")
     return "\n".join(texts)
 
 
@@ -285,8 +286,8 @@ def _scroll_through(page):
 def test_lab_explorer_before_and_after_running(lab_url, browser, notebook):
     page = _recording_page(browser, 1400, 900)
     try:
-        page.goto(f"{lab_url}lab/tree/notebooks/{notebook}", timeout=90_000)
-        page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=90_000)
+        page.goto(f"{lab_url}lab/tree/notebooks/{notebook}?reset", timeout=90_000)
+        page.wait_for_selector(f"{NB} .jp-Cell", timeout=90_000)
         page.wait_for_timeout(2000)
         text = _scroll_through(page)                   # what a student sees, scrolling down
         assert "VBox(children" not in text and "HBox(children" not in text

@@ -15,7 +15,8 @@ ratios = st.floats(min_value=-8, max_value=6).map(lambda e: 10.0**e) | st.just(0
 
 
 def with_ratio(params, ratio):
-    return dataclasses.replace(params, hub_inertia=ratio * params.mass_per_length * params.length**3)
+    return dataclasses.replace(params, hub_inertia=ratio * params.mass_per_length * params.length**3,
+                               check_plausibility=False)   # limit studies go past a lab arm
 
 
 def test_pinned_limit_no_hub(printed):

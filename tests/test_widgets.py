@@ -165,3 +165,13 @@ def test_unrun_notebook_shows_a_still_and_a_line_never_the_widget_repr():
         import base64
         assert base64.b64decode(bundle["image/png"])[:8] == b"\x89PNG\r\n\x1a\n"
         assert "application/vnd.jupyter.widget-view+json" in bundle
+
+
+def test_explorer_says_when_the_disturbance_is_aliased():
+    ex = DeltaFrequencyExplorer()
+    ex.widget()
+    ex.set(delta_ms=20.0, frequency_hz=30.0)          # 30 Hz > 1 / (2 * 20 ms) = 25 Hz
+    assert ex.error is None and "Nyquist" in ex.message.value
+    assert ex.metrics["aliased"] == 1.0
+    ex.set(delta_ms=1.0)
+    assert ex.message.value == ""
