@@ -11,8 +11,9 @@
    ``metrics``). Single-run cost depends on delta, not on the frequency, so by default the
    single runs cover every delta at 4 of the 32 frequencies and the total is scaled by 8;
    ``--full`` runs all 1024.
-3. A slider change of the delta/frequency explorer to a redrawn PNG figure (what the inline
-   backend sends to the browser), at the default delta and at the smallest one.
+3. A slider change of each explorer to a redrawn PNG figure (what its Image widget shows), over
+   twelve slider positions: the blitted render (background cached, only the changing artists
+   drawn) against a full redraw of the same figure, at the default delta and the smallest one.
 
 Times are the best of a few repeats (this machine is shared, so the spread is large).
 """
@@ -139,18 +140,46 @@ def bench_sweep(full: bool):
     return {"sweep_vs_single": t_single / t_sweep}
 
 
+def _slider_changes(ex, changes, full_redraw: bool):
+    """Callback times [s] of a sequence of slider changes; ``full_redraw`` drops the cached
+    background before each (the baseline: every artist drawn again, as savefig would)."""
+    times = []
+    for values in changes:
+        if full_redraw:
+            ex._background = None
+        t = time.perf_counter()
+        ex._safe_update(**values)
+        times.append(time.perf_counter() - t)
+        assert ex.error is None, ex.error
+    return times
+
+
 def bench_slider():
     """What a slider change costs in the widget: the callback runs the simulation, moves the
-    artists and renders the PNG that the Image widget shows (browser and comm latency aside)."""
-    ex = DeltaFrequencyExplorer()
+    artists and renders the PNG that the Image widget shows (browser and comm latency aside).
+    Twelve different positions of one slider in a row, median and slowest, for the blitted
+    render against a full redraw of the same figure in the same process."""
     out = {}
-    print("3. explorer: slider change -> simulation -> artists updated -> PNG rendered")
-    for label, values in (("delta = 1 ms", dict(EX, delta_ms=1.0, frequency_hz=10.0)),
-                          ("delta = 0.1 ms (slowest)", dict(EX, delta_ms=0.1))):
-        t, _ = best(lambda: ex._safe_update(**values), repeat=5)
-        assert ex.error is None, ex.error
-        print(f"   {label:36s} {1e3 * t:8.1f} ms")
-        out[label] = t
+    print("3. explorers: slider change -> simulation -> artists updated -> PNG rendered "
+          "(12 positions; median / slowest)")
+    from flexarm_lib.widgets import HubInertiaExplorer
+    cases = []
+    for delta_ms in (1.0, 0.1):
+        ex = DeltaFrequencyExplorer(delta_ms=delta_ms)
+        ex.widget()
+        changes = [dict(EX, delta_ms=delta_ms, frequency_hz=f) for f in np.linspace(2.0, 13.0, 12)]
+        cases.append((f"delta/frequency explorer, delta = {delta_ms:g} ms", ex, changes))
+    hub = HubInertiaExplorer(fl.load_parameters("table1"))
+    hub.widget()
+    cases.append(("hub-inertia explorer (notebook 01)", hub,
+                  [dict(hub_inertia=v) for v in np.logspace(-5, 0, 12)]))
+    for label, ex, changes in cases:
+        base = _slider_changes(ex, changes, full_redraw=True)
+        blit = _slider_changes(ex, changes, full_redraw=False)
+        med, worst, med0 = np.median(blit), max(blit), np.median(base)
+        print(f"   {label:48s} {1e3 * med:6.1f} / {1e3 * worst:6.1f} ms   "
+              f"(full redraw {1e3 * med0:6.1f} ms: {med0 / med:.1f}x)")
+        out[label] = med
     return out
 
 
@@ -165,7 +194,7 @@ def main(argv=None):
     r2 = bench_sweep(args.full)
     r3 = bench_slider()
     print("\nsummary: single run {:.0f}x faster than solve_ivp, {:.1f}x faster than a numpy loop; "
-          "sweep {:.0f}x faster than single runs; slowest slider update {:.0f} ms".format(
+          "sweep {:.0f}x faster than single runs; slowest median slider update {:.0f} ms".format(
               r1["vs_solve_ivp"], r1["vs_numpy_loop"], r2["sweep_vs_single"], 1e3 * max(r3.values())))
     return 0
 

@@ -104,10 +104,79 @@ class Explorer:
                 part.remove_class(self.STALE)
                 part.layout.opacity = "1"
 
+    def dynamic_artists(self) -> list:
+        """Artists that change at every update (lines, titles, legends); the rest of each panel
+        (axes, ticks, labels) is cached and drawn again only when that panel's limits or labels
+        change."""
+        return []
+
+    @staticmethod
+    def _panel_key(ax):
+        return (ax.get_xlim(), ax.get_ylim(), ax.get_ylabel(), ax.get_xlabel())
+
+    def _bands(self):
+        """One horizontal band of the figure per panel (display coordinates), split halfway
+        between neighbouring panels, so that a panel and its tick labels can be redrawn alone."""
+        from matplotlib.transforms import Bbox
+        axes = sorted(self.fig.axes, key=lambda a: -a.get_position().y0)
+        w, h = self.fig.bbox.width, self.fig.bbox.height
+        edges = [h]
+        for upper, lower in zip(axes, axes[1:]):
+            edges.append(0.5 * (upper.get_position().y0 + lower.get_position().y1) * h)
+        edges.append(0.0)
+        return {ax: Bbox([[0, edges[k + 1]], [w, edges[k]]]) for k, ax in enumerate(axes)}
+
     def render(self) -> bytes:
-        """The figure as PNG bytes, as the Image widget shows it."""
+        """The figure as PNG bytes, as the Image widget shows it.
+
+        Blitting, panel by panel: the static part of each panel (frame, ticks, labels) is kept
+        as a cached image of its band of the figure; an update restores the bands whose limits
+        and labels did not change, redraws only the panels whose did, and draws the
+        :meth:`dynamic_artists` on top. The result is the figure a full redraw gives (a test
+        compares them pixel by pixel). The PNG is encoded with fast compression (level 1).
+        """
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from PIL import Image
+
+        canvas = self.fig.canvas if isinstance(self.fig.canvas, FigureCanvasAgg) \
+            else FigureCanvasAgg(self.fig)
+        dynamic = [a for a in self.dynamic_artists() if a is not None]
+        cache = getattr(self, "_background", None)
+        if cache is None or canvas.get_width_height() != cache["size"]:
+            for a in dynamic:
+                a.set_visible(False)
+            for ax in self.fig.axes:
+                ax.set_visible(False)
+            canvas.draw()                               # the empty figure: each band's blank
+            bands = self._bands()
+            blank = {ax: canvas.copy_from_bbox(b) for ax, b in bands.items()}
+            for ax in self.fig.axes:
+                ax.set_visible(True)
+            canvas.draw()
+            cache = {"size": canvas.get_width_height(), "bands": bands, "blank": blank,
+                     "panel": {ax: (self._panel_key(ax), canvas.copy_from_bbox(b))
+                               for ax, b in bands.items()}}
+            self._background = cache
+            for a in dynamic:
+                a.set_visible(True)
+        renderer = canvas.get_renderer()
+        hidden = [a for a in dynamic if a.get_visible()]
+        for ax, (key, region) in list(cache["panel"].items()):
+            if self._panel_key(ax) == key:
+                canvas.restore_region(region)
+                continue
+            for a in hidden:
+                a.set_visible(False)
+            canvas.restore_region(cache["blank"][ax])
+            ax.draw(renderer)
+            cache["panel"][ax] = (self._panel_key(ax), canvas.copy_from_bbox(cache["bands"][ax]))
+            for a in hidden:
+                a.set_visible(True)
+        for a in dynamic:
+            a.draw(renderer)
+        rgba = np.asarray(canvas.buffer_rgba())
         buf = io.BytesIO()
-        self.fig.savefig(buf, format="png")
+        Image.fromarray(rgba[..., :3]).save(buf, format="png", compress_level=1)
         return buf.getvalue()
 
     def widget(self) -> W.Widget:
@@ -164,7 +233,8 @@ class HubInertiaExplorer(Explorer):
             value=max(params.hub_inertia, 1e-6), base=10, min=-6, max=1, step=0.05,
             description="I_h [kg m²]", readout_format=".2e", continuous_update=False,
             style={"description_width": "initial"}, layout=W.Layout(width="480px"))}
-        self.fig, self.ax = plt.subplots(figsize=(6.5, 3.4), layout="constrained")
+        self.fig, self.ax = plt.subplots(figsize=(6.5, 3.4))
+        self.fig.subplots_adjust(left=0.12, right=0.97, top=0.9, bottom=0.15)
         plt.close(self.fig)
         data = hub_inertia_view(params, self.controls["hub_inertia"].value, n_modes)
         self.lines = [self.ax.plot(data["x"], s, lw=1.8)[0] for s in data["shapes"]]
@@ -172,7 +242,10 @@ class HubInertiaExplorer(Explorer):
         self.ax.set_xlabel("x [m]")
         self.ax.set_ylabel(r"$\phi_i(x)\,/\,\sqrt{I_t/(\rho A l)}$")
         self.ax.set_ylim(-2.5, 2.5)
-        self.title = self.ax.set_title("")
+        self.title = self.ax.set_title("", y=1.0, pad=6)   # fixed: blitting draws it alone
+
+    def dynamic_artists(self) -> list:
+        return [*self.lines, self.title, self.ax.get_legend()]
 
     def draw(self, hub_inertia: float):
         data = hub_inertia_view(self.params, hub_inertia, self.n_modes)
@@ -260,6 +333,20 @@ def explorer_run(delta_ms: float = 1.0, frequency_hz: float = 4.15, amplitude: f
         x0_q0=0.0, t_final=EXPLORER_T_FINAL, window=EXPLORER_WINDOW,
         disturbance={"kind": "sine", "amplitude": float(amplitude), "frequency_hz": float(frequency_hz)})
     return result, result.metrics(window=EXPLORER_WINDOW)
+
+
+def nice_limit(peak: float) -> float:
+    """The smallest of 1, 2, 2.5, 5 (times a power of ten) above ``peak`` with a 5 % margin:
+    symmetric axis limits that change only when the data leave them, so that most slider moves
+    redraw the lines on the cached background instead of the whole figure."""
+    peak = float(peak) * 1.05
+    if not math.isfinite(peak) or peak <= 0:
+        return 1.0
+    base = 10.0 ** math.floor(math.log10(peak))
+    for m in (1.0, 2.0, 2.5, 5.0, 10.0):
+        if m * base >= peak:
+            return m * base
+    return 10.0 * base
 
 
 def readable_unit(values, unit: str) -> tuple[str, float]:
@@ -361,7 +448,7 @@ class DeltaFrequencyExplorer(Explorer):
         ax[2].legend(loc="upper right", fontsize=7)
         for a in ax:
             a.grid(alpha=0.3)
-        self.title = ax[0].set_title("", fontsize=9)
+        self.title = ax[0].set_title("", fontsize=9, y=1.0, pad=4)   # fixed: blitting draws it alone
 
     def _apply(self, result, metrics, values):
         stride = max(1, int(np.ceil(len(result.t) / _MAX_POINTS)))
@@ -376,9 +463,13 @@ class DeltaFrequencyExplorer(Explorer):
         self.line_err.set_data(t, err_scale * err[::stride])
         self.axes[0].set_ylabel(f"tip [{tip_unit}]")
         self.axes[3].set_ylabel(rf"$d-d_{{est}}$ [{err_unit}]")
-        for a in self.axes:
-            a.relim()
-            a.autoscale_view()
+        for a, line in zip(self.axes, (self.line_tip, self.line_u, (self.line_d, self.line_de),
+                                       self.line_err)):
+            lines = line if isinstance(line, tuple) else (line,)
+            lim = nice_limit(max(float(np.max(np.abs(l.get_ydata()))) for l in lines))
+            if a.get_ylim() != (-lim, lim):
+                a.set_ylim(-lim, lim)
+                a.set_yticks([-lim, -lim / 2, 0.0, lim / 2, lim])
         self.axes[-1].set_xlim(0, result.t_final)
         self.title.set_text(explorer_title({**EXPLORER_DEFAULTS, **values}))
         self.metrics = metrics
@@ -389,6 +480,11 @@ class DeltaFrequencyExplorer(Explorer):
 
     def stale_parts(self) -> list:
         return [self.image, self.metrics_box]
+
+    def dynamic_artists(self) -> list:
+        return [self.line_tip, self.line_u, self.line_d, self.line_de, self.line_err, self.title,
+                self.axes[2].get_legend()]
+
 
     def draw(self, **values):
         result, metrics = explorer_run(**values)

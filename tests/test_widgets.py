@@ -175,3 +175,33 @@ def test_explorer_says_when_the_disturbance_is_aliased():
     assert ex.metrics["aliased"] == 1.0
     ex.set(delta_ms=1.0)
     assert ex.message.value == ""
+
+
+def _pixels(png):
+    import io
+    from PIL import Image
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=int)
+
+
+@pytest.mark.parametrize("make, changes", [
+    (lambda: DeltaFrequencyExplorer(), [dict(frequency_hz=f) for f in (2.0, 9.0, 3.0, 12.0)]
+     + [dict(delta_ms=5.0), dict(amplitude=0.2), dict(controller="SMC")]),
+    (lambda: HubInertiaExplorer(fl.load_parameters("table1")), [dict(hub_inertia=v) for v in (1e-5, 1e-2, 1.0)]),
+])
+def test_blitted_figure_is_the_fully_redrawn_figure(make, changes):
+    """The panel-by-panel blit (cached bands, only changed panels redrawn) against a full redraw
+    of the same state, pixel by pixel, after a sequence of changes that moves the limits."""
+    ex = make()
+    ex.widget()
+    for change in changes:
+        ex.set(**change)
+        blitted = _pixels(ex.image.value)
+        ex._background = None                           # drop every cache: a full redraw
+        full = _pixels(ex.render())
+        assert blitted.shape == full.shape
+        differing = np.mean(np.any(blitted != full, axis=2))
+        assert differing < 1e-4, f"{differing:.2%} of the pixels differ after {change}"
+        # the title, drawn alone on the cached panels, sits inside the figure, above the top panel
+        box = ex.title.get_window_extent(ex.fig.canvas.get_renderer())
+        top = max(a.get_window_extent().y1 for a in ex.fig.axes)
+        assert top <= box.y0 and box.y1 <= ex.fig.bbox.height, (box, top)
