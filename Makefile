@@ -1,5 +1,7 @@
 # The course's commands. Only Python 3.11 and make are needed: every target creates the
-# virtual environment in .venv from requirements.txt when it is missing or out of date.
+# virtual environment in .venv when it is missing or out of date, with the exact versions of
+# requirements.lock (the same outputs every semester). requirements.txt keeps the ranges, for
+# people who install into their own environment; `make test-oldest` tests their lower bounds.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -8,7 +10,7 @@ LAB_PORT ?= 8888
 APP_PORT ?= 8866
 export MPLBACKEND := Agg
 
-.PHONY: setup lab test unit nbval notebooks bench app clean
+.PHONY: setup lab test unit nbval notebooks bench app clean lock test-oldest
 
 setup: $(STAMP)
 
@@ -16,10 +18,10 @@ LAB_SETTINGS := $(VENV)/share/jupyter/lab/settings/overrides.json
 
 VOILA_TEMPLATE := $(VENV)/share/jupyter/voila/templates/flexarm
 
-$(STAMP): requirements.txt pyproject.toml config/jupyterlab-overrides.json $(wildcard app/templates/flexarm/*)
+$(STAMP): requirements.lock pyproject.toml config/jupyterlab-overrides.json $(wildcard app/templates/flexarm/*)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -r requirements.txt
+	$(BIN)/python -m pip install --quiet -r requirements.lock
 	$(BIN)/python -m pip install --quiet --no-deps -e .
 	mkdir -p $(dir $(LAB_SETTINGS)) && cp config/jupyterlab-overrides.json $(LAB_SETTINGS)
 	rm -rf $(VOILA_TEMPLATE) && mkdir -p $(dir $(VOILA_TEMPLATE)) && cp -r app/templates/flexarm $(VOILA_TEMPLATE)
@@ -66,4 +68,30 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench.py $(BENCH_ARGS)
 
 clean:
-	rm -rf $(VENV) out .pytest_cache
+	rm -rf $(VENV) $(OLDEST) out .pytest_cache
+
+## Refresh requirements.lock: a fresh environment from the ranges of requirements.txt, frozen.
+## Run it on purpose (a new semester), re-run `make test`, and commit the lock with the outputs.
+lock:
+	rm -rf .venv-lock && $(PYTHON) -m venv .venv-lock
+	.venv-lock/bin/python -m pip install --quiet --upgrade pip
+	.venv-lock/bin/python -m pip install --quiet -r requirements.txt
+	{ echo "# Exact versions of the course environment (make setup installs these). Refresh with"; \
+	  echo "# 'make lock' (from the ranges in requirements.txt), then 'make test'. Python 3.11."; \
+	  .venv-lock/bin/python -m pip freeze --exclude-editable; } > requirements.lock
+	rm -rf .venv-lock
+
+## The oldest environment requirements.txt allows (every lower bound), built afresh in
+## .venv-oldest: the library tests and nbval on the notebooks (the browser test needs the
+## current Playwright and is left to `make test`).
+OLDEST := .venv-oldest
+test-oldest:
+	rm -rf $(OLDEST) && $(PYTHON) -m venv $(OLDEST)
+	$(OLDEST)/bin/python -m pip install --quiet --upgrade pip
+	$(PYTHON) tools/lower_bounds.py requirements.txt > $(OLDEST)/oldest.txt
+	$(OLDEST)/bin/python -m pip install --quiet -r $(OLDEST)/oldest.txt
+	$(OLDEST)/bin/python -m pip install --quiet --no-deps -e .
+	$(OLDEST)/bin/python -m pip list --format=freeze | grep -i -E "^($$(sed 's/==.*//' $(OLDEST)/oldest.txt | paste -sd'|'))=="
+	$(OLDEST)/bin/python -m pytest tests -q --deselect tests/test_browser.py
+	$(OLDEST)/bin/python -m pytest -q --nbval --nbval-current-env \
+		--nbval-sanitize-with tests/nbval_sanitize.cfg -p no:cacheprovider notebooks

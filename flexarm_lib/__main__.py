@@ -29,7 +29,7 @@ def _calibrate(args) -> int:
         "source": (f"calibrated: flexarm_lib.calibrate_hub_inertia(load_parameters('{base.name}')) "
                    f"solves the characteristic equation for I_h at lambda_1 = "
                    f"sqrt(omega_1 / sqrt(EI/(rho A l^4))); the value in {src.name} is "
-                   f"{base.hub_inertia} kg m^2. Regenerate with `python -m flexarm_lib calibrate`.")}
+                   f"{base.hub_inertia} kg m^2. Regenerate with `python -m flexarm_lib calibrate --out data/{stem}_calibrated.json`.")}
     if args.omega1 is not None:
         raw["parameters"]["omega1"]["value"] = target
         raw["parameters"]["omega1"]["source"] = "calibration target (python -m flexarm_lib calibrate --omega1)"
