@@ -106,9 +106,11 @@ def test_student_stubs_run_and_say_not_yet_implemented(path):
 
 
 def test_no_file_points_to_shared():
-    """A user's clone has no ../shared: no tracked file may point there (CI's own script may)."""
-    out = subprocess.run(["git", "grep", "-l", "-I", "../shared", "--", ".", ":!.ci",
-                          ":!tests/test_course_structure.py"],
+    """A user's clone has no shared folder beside it (the team's notes live there): no tracked
+    file may point to it (CI's own script may). The path is built here so this file does not
+    match itself."""
+    needle = "/".join(["..", "shared"])
+    out = subprocess.run(["git", "grep", "-l", "-I", needle, "--", ".", ":!.ci"],
                          cwd=ROOT, capture_output=True, text=True)
     if out.returncode not in (0, 1):
         pytest.skip("not a git checkout")
