@@ -10,7 +10,7 @@ LAB_PORT ?= 8888
 APP_PORT ?= 8866
 export MPLBACKEND := Agg
 
-.PHONY: setup lab test unit nbval notebooks bench app clean lock test-oldest
+.PHONY: setup lab test unit nbval notebooks bench app clean lock test-oldest site slides handout test-binder
 
 setup: $(STAMP)
 
@@ -43,6 +43,28 @@ lab: $(STAMP)
 app: $(STAMP)
 	MPLBACKEND= $(BIN)/voila app/explorer.ipynb --port=$(APP_PORT)
 
+## Publishing, offline (tools/publish.py; JavaScript from book/package-lock.json via npm ci):
+## the static course site, one reveal.js deck per notebook, and a PDF per notebook.
+site: $(STAMP)
+	$(BIN)/python tools/publish.py site
+
+slides: $(STAMP)
+	$(BIN)/python tools/publish.py slides
+
+handout: $(STAMP)
+	$(BIN)/python tools/publish.py handout
+
+## What repo2docker (BinderHub, a JupyterHub image) does with binder/, in a fresh environment
+## .venv-binder, then nbval there: the class launch builds and runs the course.
+BINDER := .venv-binder
+test-binder:
+	rm -rf $(BINDER) && $(PYTHON) -m venv $(BINDER)
+	$(BINDER)/bin/python -m pip install --quiet --upgrade pip
+	cd binder && ../$(BINDER)/bin/python -m pip install --quiet -r requirements.txt
+	PATH=$(CURDIR)/$(BINDER)/bin:$$PATH bash binder/postBuild
+	$(BINDER)/bin/python -m pytest -q --nbval --nbval-current-env \
+		--nbval-sanitize-with tests/nbval_sanitize.cfg -p no:cacheprovider notebooks
+
 ## Every test: library unit and property tests, then the notebooks against their stored outputs.
 test: $(STAMP)
 	$(BIN)/python -m pytest tests -q
@@ -68,7 +90,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench.py $(BENCH_ARGS)
 
 clean:
-	rm -rf $(VENV) $(OLDEST) out .pytest_cache
+	rm -rf $(VENV) $(OLDEST) $(BINDER) out .pytest_cache book/node_modules
 
 ## Refresh requirements.lock: a fresh environment from the ranges of requirements.txt, frozen.
 ## Run it on purpose (a new semester), re-run `make test`, and commit the lock with the outputs.
@@ -92,6 +114,6 @@ test-oldest:
 	$(OLDEST)/bin/python -m pip install --quiet -r $(OLDEST)/oldest.txt
 	$(OLDEST)/bin/python -m pip install --quiet --no-deps -e .
 	$(OLDEST)/bin/python -m pip list --format=freeze | grep -i -E "^($$(sed 's/==.*//' $(OLDEST)/oldest.txt | paste -sd'|'))=="
-	$(OLDEST)/bin/python -m pytest tests -q --deselect tests/test_browser.py
+	$(OLDEST)/bin/python -m pytest tests -q --deselect tests/test_browser.py --deselect tests/test_publish.py
 	$(OLDEST)/bin/python -m pytest -q --nbval --nbval-current-env \
 		--nbval-sanitize-with tests/nbval_sanitize.cfg -p no:cacheprovider notebooks

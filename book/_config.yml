@@ -1,0 +1,39 @@
+# Jupyter Book 1 configuration of the static course site (make site). The book's source is the
+# repository root (make site passes it), so the notebooks are published from notebooks/ as they
+# are committed: executed, with the outputs nbval checks. Nothing is re-executed.
+title: "Flexible-arm vibration control: SMC and SMCDE"
+author: "The flexarm toolbox course"
+copyright: "2026"
+only_build_toc_files: true
+exclude_patterns: [".venv*", "out", "book/node_modules", "tests", "benchmarks", "app", "**.ipynb_checkpoints"]
+
+execute:
+  execute_notebooks: "off"
+
+parse:
+  myst_enable_extensions: [dollarmath, amsmath, html_image, html_admonition]
+
+html:
+  use_repository_button: false
+  use_issues_button: false
+  use_edit_page_button: false
+  use_download_button: false
+  home_page_in_navbar: true
+
+launch_buttons:
+  notebook_interface: "jupyterlab"
+  binderhub_url: ""          # make site REPO_URL=... sets a Binder launch button on every page
+  thebe: false
+
+sphinx:
+  config:
+    # every asset comes from the site's own folder: MathJax 3 from npm (book/package-lock.json)
+    mathjax_path: "../mathjax/tex-chtml.js"     # relative to _static/: the copy at the site root
+    html_extra_path: ["out/site-assets"]
+    # no widget renderer from a CDN: explorer cells show their still PNG and a line
+    nb_ipywidgets_js: {}
+    nb_mime_priority_overrides:
+      - ["html", "application/vnd.jupyter.widget-view+json", null]
+    html_theme_options:
+      navigation_with_keys: false
+    suppress_warnings: ["myst.header", "mystnb.unknown_mime_type"]

@@ -1,0 +1,10 @@
+format: jb-book
+root: book/index
+chapters:
+  - file: notebooks/00_the_paper
+  - file: notebooks/01_beam_modes
+  - file: notebooks/02_reduced_model
+  - file: notebooks/03_sliding_mode_control
+  - file: notebooks/04_disturbance_estimator
+  - file: notebooks/05_delta_and_frequency
+  - file: notebooks/06_beyond_the_paper

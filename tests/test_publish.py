@@ -1,0 +1,154 @@
+"""The course as published: the static site, the slide decks and the PDF handout build from the
+committed notebooks, and in headless Chromium every page works offline.
+
+Needs npm (for the pinned JavaScript, once), Chromium and, for the handout's first page,
+poppler's pdftoppm; each missing tool skips the tests that need it, and says so, unless
+FLEXARM_REQUIRE_BROWSER=1 (CI), where a missing tool is a failure.
+"""
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+from urllib.parse import urlparse
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tools"))
+import publish  # noqa: E402
+
+REQUIRED = os.environ.get("FLEXARM_REQUIRE_BROWSER") == "1"
+NOTEBOOKS = [p.stem for p in publish.NOTEBOOKS]
+
+
+def _need(ok, why):
+    if ok:
+        return
+    if REQUIRED:
+        pytest.fail(f"required in CI (FLEXARM_REQUIRE_BROWSER=1): {why}")
+    pytest.skip(why)
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    _need(shutil.which("npm") is not None or (publish.NODE / ".package-lock.json").exists(),
+          "npm is not installed (needed once for the pinned MathJax and reveal.js)")
+    _need(Path(publish.CHROMIUM).exists(), f"no Chromium at {publish.CHROMIUM}")
+    out = tmp_path_factory.mktemp("published")
+    site = publish.site(out / "site")
+    slides = publish.slides(out / "slides")
+    handout = publish.handout(out / "handout", site_dir=site)
+    return {"site": site, "slides": slides, "handout": handout}
+
+
+@pytest.fixture(scope="module")
+def page():
+    from playwright.sync_api import sync_playwright
+    _need(Path(publish.CHROMIUM).exists(), f"no Chromium at {publish.CHROMIUM}")
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=publish.CHROMIUM, headless=True,
+                                    args=["--no-sandbox", "--allow-file-access-from-files"])
+        pg = browser.new_page(viewport={"width": 1280, "height": 900})
+        pg.outside, pg.failed = [], []
+        pg.on("request", lambda r: pg.outside.append(r.url)
+              if urlparse(r.url).scheme in ("http", "https", "ws", "wss") else None)
+        pg.on("requestfailed", lambda r: pg.failed.append(r.url))
+        yield pg
+        browser.close()
+
+
+def _open(page, path):
+    page.outside.clear()
+    page.failed.clear()
+    page.goto(path.as_uri())
+    page.wait_for_load_state("load")
+
+
+def test_site_pages_work_offline(built, page):
+    site = built["site"]
+    for stem in NOTEBOOKS:
+        _open(page, site / "notebooks" / f"{stem}.html")
+        page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise")
+        page.evaluate("() => MathJax.startup.promise")
+        assert page.outside == [], f"{stem}: requests that left the site: {page.outside[:3]}"
+        assert page.failed == [], f"{stem}: requests that failed: {page.failed[:3]}"
+        text = page.inner_text("main")
+        assert page.locator("mjx-container").count() > 0, f"{stem}: no typeset math"
+        assert "$$" not in text and "\\begin{" not in text, f"{stem}: raw TeX on the page"
+        broken = page.evaluate("() => [...document.images].filter(i => !i.complete || i.naturalWidth === 0)"
+                               ".map(i => i.src.slice(0, 60))")
+        assert broken == [], f"{stem}: images that did not load: {broken}"
+        if stem != "00_the_paper":
+            assert page.locator("main img").count() >= 2, f"{stem}: figures missing"
+
+
+def test_solutions_are_closed_until_opened(built, page):
+    _open(page, built["site"] / "notebooks" / "03_sliding_mode_control.html")
+    details = page.locator("main details")
+    assert details.count() >= 4
+    assert page.evaluate("() => [...document.querySelectorAll('main details')].some(d => d.open)") is False
+    first = details.first
+    first.locator("summary").click()
+    assert first.evaluate("d => d.open") is True
+    # the math inside a solution is typeset too
+    page.evaluate("() => MathJax.startup.promise")
+    assert first.locator("mjx-container").count() > 0
+
+
+def test_landing_page_reaches_every_notebook(built, page):
+    _open(page, built["site"] / "index.html")
+    text = page.inner_text("main")
+    for phrase in ("The notebooks", "verdict scoreboard", "60 min", "contradicted"):
+        assert phrase in text
+    hrefs = page.evaluate("() => [...document.querySelectorAll('nav a, main a')].map(a => a.href)")
+    reached = {stem for stem in NOTEBOOKS if any(f"notebooks/{stem}.html" in h for h in hrefs)}
+    assert reached == set(NOTEBOOKS), set(NOTEBOOKS) - reached
+    # and the "next" link of each page leads on, in order
+    for here, there in zip(NOTEBOOKS, NOTEBOOKS[1:]):
+        _open(page, built["site"] / "notebooks" / f"{here}.html")
+        assert there in page.locator("a.right-next").get_attribute("href")
+    assert page.outside == []
+
+
+def test_explorer_cells_show_a_still_and_how_to_run_it(built, page):
+    _open(page, built["site"] / "notebooks" / "05_delta_and_frequency.html")
+    text = page.inner_text("main")
+    assert "Run the notebook" in text and "VBox(children" not in text
+    assert (built["site"] / "search.html").exists() and (built["site"] / "searchindex.js").exists()
+
+
+def test_slides_have_slides_and_typeset_math(built, page):
+    decks = sorted(built["slides"].glob("*.slides.html"))
+    assert [d.name.split(".")[0] for d in decks] == NOTEBOOKS
+    for deck in decks:
+        _open(page, deck)
+        page.wait_for_selector(".reveal.ready", timeout=30_000)
+        n = page.locator(".reveal .slides > section").count()
+        assert n > 1, f"{deck.name}: {n} slide(s)"
+        page.wait_for_function("() => window.MathJax && MathJax.Hub && MathJax.Hub.queue.running === 0"
+                               " && MathJax.Hub.queue.pending === 0", timeout=30_000)
+        assert page.locator(".MathJax_CHTML").count() > 0, f"{deck.name}: no typeset math"
+        assert page.outside == [], f"{deck.name}: requests that left the deck: {page.outside[:3]}"
+        assert page.failed == [], f"{deck.name}: failed requests: {page.failed[:3]}"
+
+
+def test_handout_pdfs(built, tmp_path):
+    pdfs = sorted(built["handout"].glob("*.pdf"))
+    assert [p.stem for p in pdfs] == NOTEBOOKS
+    for pdf in pdfs:
+        data = pdf.read_bytes()
+        assert data.startswith(b"%PDF")
+        pages = len(re.findall(rb"/Type\s*/Page(?![s\w])", data))
+        assert 2 <= pages <= 60, f"{pdf.name}: {pages} pages"
+    _need(shutil.which("pdftoppm") is not None, "pdftoppm (poppler-utils) is not installed")
+    first = pdfs[3]
+    subprocess.run(["pdftoppm", "-png", "-r", "40", "-f", "1", "-l", "1", str(first), str(tmp_path / "p")],
+                   check=True)
+    png = next(tmp_path.glob("p*.png"))
+    from PIL import Image
+    import numpy as np
+    pixels = np.asarray(Image.open(png).convert("L"))
+    assert pixels.shape[0] > pixels.shape[1] > 200          # an A4 page, portrait
+    assert (pixels < 128).mean() > 0.01, "the first page is blank"

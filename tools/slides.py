@@ -1,0 +1,69 @@
+"""Slide metadata for the course notebooks (``slideshow.slide_type``), from their structure.
+
+    python tools/slides.py notebooks/*.ipynb     # writes the metadata into the notebooks
+
+One rule set, so every deck has the same shape and a lecturer can still edit a cell's type by
+hand in JupyterLab (Property Inspector) afterwards:
+
+* the opening cell (title, prerequisites, objectives, time) is the title slide;
+* each ``##`` section starts a slide, each exercise a sub-slide;
+* a markdown cell with a display equation (a derivation) is a sub-slide of its section;
+* a code cell that draws a figure is a sub-slide (one figure per slide); other outputs follow
+  on the slide they belong to;
+* verdicts (``**Verdict``) become speaker notes; solutions (``<details>``), the students' stubs,
+  the hidden solution cells and the import cell are skipped;
+* "Key takeaways" is the last slide.
+
+Only cell metadata changes; sources and outputs are untouched (nbval is unaffected).
+"""
+from __future__ import annotations
+
+import json
+import sys
+
+
+def slide_type(cell: dict, index_of_first_code: int, i: int) -> str:
+    src = "".join(cell["source"]).lstrip()
+    tags = cell.get("metadata", {}).get("tags", [])
+    if cell["cell_type"] == "markdown":
+        if i == 0 or src.startswith("# ") or src.startswith("## "):
+            return "slide"
+        if src.startswith("<details>"):
+            return "skip"
+        if src.startswith("### Exercise"):
+            return "subslide"
+        if "**Verdict" in src:
+            return "notes"
+        if "$$" in src:
+            return "subslide"
+        return "-"
+    if i == index_of_first_code or "solution" in tags or "# your code here" in src:
+        return "skip"
+    images = any("image/png" in o.get("data", {}) for o in cell.get("outputs", []))
+    return "subslide" if images else "-"
+
+
+def apply(nb: dict) -> dict:
+    cells = nb["cells"]
+    first_code = next((i for i, c in enumerate(cells) if c["cell_type"] == "code"), -1)
+    for i, cell in enumerate(cells):
+        cell.setdefault("metadata", {})["slideshow"] = {"slide_type": slide_type(cell, first_code, i)}
+    return nb
+
+
+def main(paths: list[str]) -> int:
+    for path in paths:
+        with open(path, encoding="utf-8") as fh:
+            nb = json.load(fh)
+        apply(nb)
+        with open(path, "w", encoding="utf-8") as fh:
+            json.dump(nb, fh, indent=1, ensure_ascii=False)
+            fh.write("\n")
+        kinds = [c["metadata"]["slideshow"]["slide_type"] for c in nb["cells"]]
+        print(f"{path}: {kinds.count('slide')} slides, {kinds.count('subslide')} sub-slides, "
+              f"{kinds.count('notes')} notes, {kinds.count('skip')} skipped")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
