@@ -112,6 +112,17 @@ def test_landing_page_reaches_every_notebook(built, page):
     assert page.outside == []
 
 
+def test_the_animation_plays_without_a_kernel(built, page):
+    """Notebook 06's canvas animation runs on the static page: two frames apart differ."""
+    _open(page, built["site"] / "notebooks" / "06_beyond_the_paper.html")
+    canvas = page.locator("main canvas").first
+    canvas.scroll_into_view_if_needed()
+    first = canvas.evaluate("c => c.toDataURL()")
+    page.wait_for_timeout(600)
+    assert canvas.evaluate("c => c.toDataURL()") != first, "the animation does not move"
+    assert page.outside == []
+
+
 def test_explorer_cells_show_a_still_and_how_to_run_it(built, page):
     _open(page, built["site"] / "notebooks" / "05_delta_and_frequency.html")
     text = page.inner_text("main")
