@@ -24,7 +24,8 @@ __all__ = [
     "pinned_free_roots", "rayleigh_quotient", "ArmModel", "arm_model", "control_model",
     "flexible_frequency_response", "participation", "audit_table1", "STEEL_DENSITY",
 ]
-from .controllers import (SMC, SMCDE, SMCPE, ControllerError, SlidingSurface, design_surface,
+from .controllers import (SMC, SMCDE, SMCPE, ControllerError, DigitalController, SlidingSurface,
+                          design_surface,
                           extrapolation_weights,
                           switching)
 from .disturbances import (Disturbance, DisturbanceError, as_disturbance, sine_disturbance,
@@ -32,7 +33,7 @@ from .disturbances import (Disturbance, DisturbanceError, as_disturbance, sine_d
 from .simulator import SimulationError, SimulationResult, simulate
 from .metrics import compute_metrics
 
-__all__ += ["SMC", "SMCDE", "SMCPE", "ControllerError", "SlidingSurface", "design_surface",
+__all__ += ["SMC", "SMCDE", "SMCPE", "ControllerError", "DigitalController", "SlidingSurface", "design_surface",
             "extrapolation_weights",
             "switching", "Disturbance", "DisturbanceError", "as_disturbance", "sine_disturbance",
             "step_disturbance", "SimulationError", "SimulationResult", "simulate",
@@ -40,7 +41,7 @@ __all__ += ["SMC", "SMCDE", "SMCPE", "ControllerError", "SlidingSurface", "desig
 from .scenarios import Scenario, get_scenario, operating_points, run_scenario, scenario_names
 
 __all__ += ["Scenario", "get_scenario", "operating_points", "run_scenario", "scenario_names"]
-from .sweep import SWEEP_METRICS, SweepError, SweepResult, sweep
+from .batch import SWEEP_METRICS, SweepError, SweepResult, sweep
 
 __all__ += ["SWEEP_METRICS", "SweepError", "SweepResult", "sweep"]
 from .errorlaw import estimation_error_law

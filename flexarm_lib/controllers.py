@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import Protocol, runtime_checkable
 from math import comb, factorial
 
 import numpy as np
@@ -111,6 +112,36 @@ class SlidingSurface:
     def reaching_holds(self, model: ArmModel, k: float, d_bound: float, eta: float = 0.0) -> bool:
         """Whether k is large enough for the reaching condition (5) against |d| <= d_bound."""
         return self.reaching_margin(model, k, d_bound, eta) > 0
+
+
+# --------------------------------------------------------------------------------------------
+# the contract simulate() relies on
+# --------------------------------------------------------------------------------------------
+@runtime_checkable
+class DigitalController(Protocol):
+    """What :func:`~flexarm_lib.simulator.simulate` uses of a controller, exactly.
+
+    Per sample the simulator calls ``step(x)`` with the measured control-model state and holds
+    the returned torque for ``delta`` seconds; when an actuator limit clips that torque it calls
+    ``applied(u)`` with the torque actually applied. After each step it records ``s``,
+    ``d_est`` and ``d_avg`` (NaN where there is no average), and it uses ``surface.c`` to
+    compute s on the fine output grid and ``describe()`` to label the result. ``reset()`` is
+    called once before the run. :class:`SMC`, :class:`SMCDE` and :class:`SMCPE` implement it.
+    """
+
+    delta: float
+    surface: SlidingSurface
+    s: float
+    d_est: float
+    d_avg: float
+
+    def reset(self) -> None: ...
+
+    def step(self, x) -> float: ...
+
+    def applied(self, u_applied: float) -> None: ...
+
+    def describe(self) -> str: ...
 
 
 # --------------------------------------------------------------------------------------------

@@ -73,8 +73,9 @@ class SensorSpec:
 
 
 class SensorChain:
-    """``measure(k, x)`` for :func:`~flexarm_lib.simulator.simulate`: the controller's view of
-    the state, rebuilt from the encoder and the filtered, noisy strain.
+    """``measure(k, x, u_applied)`` for :func:`~flexarm_lib.simulator.simulate`: the controller's
+    view of the state, rebuilt from the encoder and the filtered, noisy strain. It needs nothing
+    from the controller: the observer's prediction uses the applied torque simulate passes.
 
     Parameters
     ----------
@@ -88,7 +89,7 @@ class SensorChain:
     """
 
     def __init__(self, plant: ArmModel, control: ArmModel, spec: SensorSpec, delta: float,
-                 velocity: str = "observer", controller=None, disturbance_intensity: float = 1.0):
+                 velocity: str = "observer", disturbance_intensity: float = 1.0):
         l = plant.params.length
         if not 0 < spec.strain_location < l:
             raise SensorError(f"strain_location must lie in (0, {l}) m, got {spec.strain_location!r}")
@@ -106,9 +107,7 @@ class SensorChain:
             math.exp(-2 * math.pi * spec.filter_cutoff_hz * self.delta)
         if velocity not in ("observer", "difference"):
             raise SensorError(f"velocity must be 'observer' or 'difference', got {velocity!r}")
-        if velocity == "observer" and controller is None:
-            raise SensorError("the observer needs the controller (for the torque it applied)")
-        self.velocity, self.controller = velocity, controller
+        self.velocity = velocity
         if velocity == "observer":
             self._design_observer(control, disturbance_intensity)
         self.reset()
@@ -144,7 +143,10 @@ class SensorChain:
         self.filtered = self.alpha * self.filtered + (1 - self.alpha) * strain
         return angle, self.filtered + self.spec.strain_noise * self.rng.standard_normal()
 
-    def __call__(self, k: int, x) -> tuple[float, float, float, float]:
+    def __call__(self, k: int, x, u_applied: float = 0.0) -> tuple[float, float, float, float]:
+        """The controller's four states at sample k from the full plant state x; the observer
+        predicts with ``u_applied``, the torque applied over the last period (simulate passes
+        it), not with anything read from the controller."""
         angle, strain = self.read(x)
         q1 = strain / self.strain_per_q1
         q0 = angle - self.slope1 * q1
@@ -154,7 +156,7 @@ class SensorChain:
             if self.xhat is None:
                 self.xhat = np.array([q0, 0.0, q1, 0.0])
             else:
-                pred = Phi @ self.xhat + Gam * self.controller.u
+                pred = Phi @ self.xhat + Gam * u_applied
                 self.xhat = pred + M @ (y - C @ pred)
             return tuple(float(v) for v in self.xhat)
         if self.prev is None:
@@ -179,10 +181,10 @@ def simulate_with_sensors(plant: ArmModel, control: ArmModel, controller, spec: 
                           disturbance_intensity: float = 1e-4, **kwargs):
     """:func:`~flexarm_lib.simulator.simulate` with the controller seeing the rig's sensors.
 
-    Builds the :class:`SensorChain` for ``controller`` (its delta, and its applied torque for the
+    Builds the :class:`SensorChain` for ``controller`` (its delta; simulate passes the applied torque for the
     observer) and passes it as ``measure``. Raises SimulationError if the loop diverges.
     """
     from .simulator import simulate
     chain = SensorChain(plant, control, spec, controller.delta, velocity=velocity,
-                        controller=controller, disturbance_intensity=disturbance_intensity)
+                        disturbance_intensity=disturbance_intensity)
     return simulate(plant, controller, t_final, x0, disturbance, measure=chain, **kwargs)

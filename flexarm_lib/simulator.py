@@ -31,6 +31,7 @@ import scipy.signal
 from ._checks import check_memory, finite_number, integer
 from .exceptions import FlexarmError
 from .disturbances import Disturbance, as_disturbance, evaluate_function
+from .controllers import DigitalController
 from .models import ArmModel
 
 DIVERGENCE_LIMIT = 1e4          # |state| beyond this (rad, m, modal units) is a divergence
@@ -200,9 +201,12 @@ class SimulationResult:
 def _check_inputs(plant, controller, t_final, x0, substeps):
     if not isinstance(plant, ArmModel):
         raise SimulationError("plant must be an ArmModel (arm_model(...) or control_model(...))")
-    if not all(hasattr(controller, a) for a in ("delta", "reset", "step", "surface", "describe")):
+    if not isinstance(controller, DigitalController):
+        missing = [m for m in ("delta", "surface", "s", "d_est", "d_avg", "reset", "step", "applied",
+                               "describe") if not hasattr(controller, m)]
         raise SimulationError(f"controller must be a digital controller such as SMC(model) or "
-                              f"SMCDE(model) (with delta, reset, step), got {controller!r}")
+                              f"SMCDE(model) (a DigitalController); {controller!r} lacks "
+                              f"{', '.join(missing)}")
     t_final = finite_number("t_final", t_final, SimulationError, positive=True, unit="s")
     delta = controller.delta
     if not (math.isfinite(delta) and 0 < delta <= t_final):
@@ -242,8 +246,11 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
     ----------
     plant : ArmModel
         Any model of :mod:`flexarm_lib.models` (one or n flexible modes).
-    controller : SMC, SMCDE or any object with ``delta``, ``reset()`` and ``step(x4) -> u``
-        Its ``delta`` [s] is the sampling period.
+    controller : DigitalController
+        SMC, SMCDE, SMCPE or any object with what
+        :class:`~flexarm_lib.controllers.DigitalController` names (``delta``, ``surface``, ``s``,
+        ``d_est``, ``d_avg``, ``reset``, ``step``, ``applied``, ``describe``); anything else is
+        refused with the list of what it lacks. Its ``delta`` [s] is the sampling period.
     t_final : float
         Duration [s]; the run covers floor(t_final / delta) whole periods.
     x0 : array, optional
@@ -253,8 +260,9 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
     substeps : int
         Points per period on the fine output grid (1..1000).
     measure : callable, optional
-        ``measure(k, x_full) -> x4`` gives the controller's view of the state at sample k. Default:
-        the exact [q0, q0', q1, q1'].
+        ``measure(k, x_full, u_applied) -> x4`` gives the controller's view of the state at
+        sample k; ``u_applied`` is the torque actually applied over the last period (0 at
+        k = 0), what an observer needs. Default: the exact [q0, q0', q1, q1'].
     torque_limit : float, optional
         Actuator limit [N m]: the applied torque is clipped to +/- torque_limit.
 
@@ -319,7 +327,7 @@ def _loop_general(controller, disc, W, x0, U, S, DE, DA, lim, measure):
     x = x0.copy()
     for k in range(N):
         X[k] = x
-        u = controller.step(measure(k, x))
+        u = controller.step(measure(k, x, U[k - 1] if k else 0.0))
         if abs(u) > lim:
             u = math.copysign(lim, u)
             controller.applied(u)

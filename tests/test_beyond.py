@@ -97,8 +97,23 @@ def test_sensor_settings_are_checked(calibrated):
     plant, cm = fl.arm_model(calibrated, 1), fl.control_model(calibrated)
     with pytest.raises(fl.SensorError, match="strain_location"):
         fl.SensorChain(plant, cm, fl.SensorSpec(strain_location=0.6), 1e-3, velocity="difference")
-    with pytest.raises(fl.SensorError, match="controller"):
-        fl.SensorChain(plant, cm, fl.SensorSpec(), 1e-3)
+    with pytest.raises(fl.SensorError, match="velocity"):
+        fl.SensorChain(plant, cm, fl.SensorSpec(), 1e-3, velocity="guess")
+
+
+def test_observer_predicts_with_the_torque_simulate_passes(calibrated):
+    """The chain reads nothing from the controller: the same samples and torques give the
+    same estimates whichever controller (or none) is running."""
+    plant, cm = fl.arm_model(calibrated, 1), fl.control_model(calibrated)
+    spec = fl.SensorSpec(encoder_counts=0, filter_cutoff_hz=None)
+    a, b = (fl.SensorChain(plant, cm, spec, 1e-3) for _ in range(2))
+    x = np.array([0.1, 0.0, 0.0, 0.0])
+    a(0, x), b(0, x)
+    est_a, est_b_other = a(1, x, 0.3), b(1, x, -0.3)
+    assert est_a != est_b_other                       # the torque passed is what it uses
+    c = fl.SensorChain(plant, cm, spec, 1e-3)
+    c(0, x)
+    assert c(1, x, 0.3) == est_a
 
 
 def test_torque_limit_is_respected(calibrated):

@@ -58,6 +58,20 @@ def test_simulate_without_a_controller(cm):
         fl.simulate(fl.arm_model(fl.load_parameters("table1_calibrated"), 1), None, 1.0)
 
 
+def test_a_controller_with_only_some_of_the_contract_is_told_what_it_lacks():
+    class Partial:                                    # delta, reset and step only
+        delta = 1e-3
+        def reset(self):
+            pass
+        def step(self, x):
+            return 0.0
+    plant = fl.arm_model(fl.load_parameters("table1_calibrated"), 1)
+    with pytest.raises(fl.SimulationError, match="lacks surface, s, d_est, d_avg, applied, describe"):
+        fl.simulate(plant, Partial(), 0.1)
+    assert isinstance(fl.SMCDE(fl.control_model(fl.load_parameters("table1_calibrated"))),
+                      fl.controllers.DigitalController)
+
+
 def test_torque_limit_as_a_string(cm):
     plant = fl.arm_model(fl.load_parameters("table1_calibrated"), 1)
     with pytest.raises(fl.SimulationError, match="'torque_limit' must be a number"):

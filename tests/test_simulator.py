@@ -67,7 +67,7 @@ def test_decoupled_loop_equals_general_loop(setup):
     dist = mixed_disturbance()
     fast = fl.simulate(plant, fl.SMCDE(cm, boundary=0.05), 0.5, x0, dist)
     general = fl.simulate(plant, fl.SMCDE(cm, boundary=0.05), 0.5, x0, dist,
-                          measure=lambda k, x: x[:4])
+                          measure=lambda k, x, u_applied: x[:4])
     np.testing.assert_allclose(fast.x, general.x, rtol=1e-10, atol=1e-13)
     np.testing.assert_allclose(fast.u, general.u, rtol=1e-10, atol=1e-13)
 
