@@ -144,6 +144,11 @@ class DigitalController(Protocol):
     def describe(self) -> str: ...
 
 
+#: the members of DigitalController, in the order simulate names the missing ones
+CONTROLLER_MEMBERS = ("delta", "surface", "s", "d_est", "d_avg", "reset", "step", "applied",
+                      "describe")
+
+
 # --------------------------------------------------------------------------------------------
 # controllers
 # --------------------------------------------------------------------------------------------

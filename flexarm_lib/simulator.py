@@ -31,7 +31,7 @@ import scipy.signal
 from ._checks import check_memory, finite_number, integer
 from .exceptions import FlexarmError
 from .disturbances import Disturbance, as_disturbance, evaluate_function
-from .controllers import DigitalController
+from .controllers import CONTROLLER_MEMBERS, DigitalController
 from .models import ArmModel
 
 DIVERGENCE_LIMIT = 1e4          # |state| beyond this (rad, m, modal units) is a divergence
@@ -202,8 +202,7 @@ def _check_inputs(plant, controller, t_final, x0, substeps):
     if not isinstance(plant, ArmModel):
         raise SimulationError("plant must be an ArmModel (arm_model(...) or control_model(...))")
     if not isinstance(controller, DigitalController):
-        missing = [m for m in ("delta", "surface", "s", "d_est", "d_avg", "reset", "step", "applied",
-                               "describe") if not hasattr(controller, m)]
+        missing = [m for m in CONTROLLER_MEMBERS if not hasattr(controller, m)]
         raise SimulationError(f"controller must be a digital controller such as SMC(model) or "
                               f"SMCDE(model) (a DigitalController); {controller!r} lacks "
                               f"{', '.join(missing)}")

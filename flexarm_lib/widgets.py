@@ -179,12 +179,16 @@ class Explorer:
         Image.fromarray(rgba[..., :3]).save(buf, format="png", compress_level=1)
         return buf.getvalue()
 
+    def controls_row(self) -> W.Widget:
+        """The row above the figure; subclasses arrange their controls here."""
+        return W.HBox(list(self.controls.values()))
+
     def widget(self) -> W.Widget:
         """The assembled explorer (controls, message area, figure) wired to ``draw``."""
         out = W.interactive_output(self._safe_update, self.controls)
         self._wired = True
         self._fit_image()
-        return ExplorerWidget([W.HBox(list(self.controls.values())), self.message, self.image, out],
+        return ExplorerWidget([self.controls_row(), self.message, self.image, out],
                               still=lambda: self.image.value)
 
     def _fit_image(self) -> None:
@@ -491,13 +495,9 @@ class DeltaFrequencyExplorer(Explorer):
         self._apply(result, metrics, values)
         return result
 
-    def widget(self) -> W.Widget:
-        out = W.interactive_output(self._safe_update, self.controls)
-        self._wired = True
-        self._fit_image()
+    def controls_row(self) -> W.Widget:
         c = self.controls
         left = W.VBox([c["delta_ms"], c["frequency_hz"], c["amplitude"]])
         right = W.VBox([c["taylor_order"], c["boundary"], c["controller"],
                         W.HBox([W.Label("the paper:"), *self.presets.values()])])
-        return ExplorerWidget([W.HBox([left, right, self.metrics_box]), self.message, self.image, out],
-                              still=lambda: self.image.value)
+        return W.HBox([left, right, self.metrics_box])

@@ -70,6 +70,11 @@ def test_a_controller_with_only_some_of_the_contract_is_told_what_it_lacks():
         fl.simulate(plant, Partial(), 0.1)
     assert isinstance(fl.SMCDE(fl.control_model(fl.load_parameters("table1_calibrated"))),
                       fl.controllers.DigitalController)
+    # the names simulate reports are exactly the protocol's members
+    from flexarm_lib.controllers import CONTROLLER_MEMBERS, DigitalController
+    declared = set(DigitalController.__annotations__) | {
+        n for n, v in vars(DigitalController).items() if callable(v) and not n.startswith("_")}
+    assert set(CONTROLLER_MEMBERS) == declared
 
 
 def test_torque_limit_as_a_string(cm):
