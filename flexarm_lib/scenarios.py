@@ -9,7 +9,7 @@ from functools import lru_cache
 import numpy as np
 
 from ._checks import finite_number, integer
-from .controllers import SMC, SMCDE, ControllerError
+from .controllers import SMC, SMCDE
 from .disturbances import Disturbance, DisturbanceError, sine_disturbance, step_disturbance
 from .exceptions import FlexarmError
 from .models import arm_model, control_model
@@ -108,11 +108,9 @@ class Scenario:
         cm = control_model(params)
         if self.controller == "SMC":
             ctl = SMC(cm, c=self.c, k=self.k, boundary=self.boundary, delta=self.delta)
-        elif self.controller == "SMCDE":
+        else:                                      # "SMCDE": __post_init__ allows no other
             ctl = SMCDE(cm, c=self.c, k=self.k, boundary=self.boundary, delta=self.delta,
                         taylor_order=self.taylor_order, derivatives=self.derivatives)
-        else:
-            raise ControllerError(f"controller must be 'SMC' or 'SMCDE', got {self.controller!r}")
         x0 = np.zeros(plant.n_states)
         x0[0] = self.x0_q0
         return plant, ctl, x0, self.disturbance

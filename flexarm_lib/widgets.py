@@ -326,9 +326,7 @@ def explorer_run(delta_ms: float = 1.0, frequency_hz: float = 4.15, amplitude: f
         values[name] = slider_value(name, value, lo, hi)
     delta_ms, frequency_hz, amplitude, boundary = (values[n] for n in
                                                   ("delta_ms", "frequency_hz", "amplitude", "boundary"))
-    if controller not in ("SMC", "SMCDE"):
-        raise ValueError(f"controller must be 'SMC' or 'SMCDE', got {controller!r}")
-    delta = delta_ms * 1e-3
+    delta = delta_ms * 1e-3                        # the controller name is checked by the scenario
     n = int(EXPLORER_T_FINAL / delta)
     substeps = int(max(1, min(10, 8000 // n)))
     result = run_scenario(
