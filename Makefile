@@ -9,6 +9,9 @@ STAMP  := $(VENV)/.installed
 LAB_PORT ?= 8888
 APP_PORT ?= 8866
 export MPLBACKEND := Agg
+# nbval on the notebooks against their stored outputs (every environment runs the same check)
+NBVAL_ARGS = -q --nbval --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg \
+	-p no:cacheprovider notebooks
 
 .PHONY: setup lab test unit nbval notebooks bench app clean lock test-oldest site slides handout test-binder
 
@@ -62,21 +65,18 @@ test-binder:
 	$(BINDER)/bin/python -m pip install --quiet --upgrade pip
 	cd binder && ../$(BINDER)/bin/python -m pip install --quiet -r requirements.txt
 	PATH=$(CURDIR)/$(BINDER)/bin:$$PATH bash binder/postBuild
-	$(BINDER)/bin/python -m pytest -q --nbval --nbval-current-env \
-		--nbval-sanitize-with tests/nbval_sanitize.cfg -p no:cacheprovider notebooks
+	$(BINDER)/bin/python -m pytest $(NBVAL_ARGS)
 
 ## Every test: library unit and property tests, then the notebooks against their stored outputs.
 test: $(STAMP)
 	$(BIN)/python -m pytest tests -q
-	$(BIN)/python -m pytest -q --nbval --nbval-current-env \
-		--nbval-sanitize-with tests/nbval_sanitize.cfg -p no:cacheprovider notebooks
+	$(BIN)/python -m pytest $(NBVAL_ARGS)
 
 unit: $(STAMP)
 	$(BIN)/python -m pytest tests -q
 
 nbval: $(STAMP)
-	$(BIN)/python -m pytest -q --nbval --nbval-current-env \
-		--nbval-sanitize-with tests/nbval_sanitize.cfg -p no:cacheprovider notebooks
+	$(BIN)/python -m pytest $(NBVAL_ARGS)
 
 ## Re-execute every notebook in place (after a library change), top to bottom.
 ## No widget state is stored: an explorer shows a still and a "run the notebook" line until run.
@@ -115,5 +115,4 @@ test-oldest:
 	$(OLDEST)/bin/python -m pip install --quiet --no-deps -e .
 	$(OLDEST)/bin/python -m pip list --format=freeze | grep -i -E "^($$(sed 's/==.*//' $(OLDEST)/oldest.txt | paste -sd'|'))=="
 	$(OLDEST)/bin/python -m pytest tests -q --deselect tests/test_browser.py --deselect tests/test_publish.py
-	$(OLDEST)/bin/python -m pytest -q --nbval --nbval-current-env \
-		--nbval-sanitize-with tests/nbval_sanitize.cfg -p no:cacheprovider notebooks
+	$(OLDEST)/bin/python -m pytest $(NBVAL_ARGS)
