@@ -24,26 +24,30 @@ __all__ = [
     "pinned_free_roots", "rayleigh_quotient", "ArmModel", "arm_model", "control_model",
     "flexible_frequency_response", "participation", "audit_table1", "STEEL_DENSITY",
 ]
-from .controllers import (SMC, SMCDE, SMCPE, ControllerError, DigitalController, SlidingSurface,
+from .controllers import (CONTROLLERS, SMC, SMCDE, SMCPE, ControllerError, DigitalController,
+                          SlidingSurface, register_controller,
                           design_surface,
                           extrapolation_weights,
                           switching)
-from .disturbances import (Disturbance, DisturbanceError, as_disturbance, sine_disturbance,
+from .disturbances import (DISTURBANCE_KINDS, register_disturbance, Constant, Disturbance, DisturbanceError, Sine, Step, as_disturbance, constant_disturbance, sine_disturbance,
                            step_disturbance)
 from .simulator import SimulationError, SimulationResult, simulate
 from .metrics import compute_metrics
 
-__all__ += ["SMC", "SMCDE", "SMCPE", "ControllerError", "DigitalController", "SlidingSurface", "design_surface",
+__all__ += ["CONTROLLERS", "register_controller", "DISTURBANCE_KINDS", "register_disturbance",
+            "SMC", "SMCDE", "SMCPE", "ControllerError", "DigitalController", "SlidingSurface", "design_surface",
             "extrapolation_weights",
-            "switching", "Disturbance", "DisturbanceError", "as_disturbance", "sine_disturbance",
+            "switching", "Constant", "Sine", "Step", "constant_disturbance", "Disturbance", "DisturbanceError", "as_disturbance", "sine_disturbance",
             "step_disturbance", "SimulationError", "SimulationResult", "simulate",
             "compute_metrics"]
 from .scenarios import Scenario, get_scenario, operating_points, run_scenario, scenario_names
 
 __all__ += ["Scenario", "get_scenario", "operating_points", "run_scenario", "scenario_names"]
-from .batch import SWEEP_METRICS, SweepError, SweepResult, sweep
+from .batch import (BATCH_METRICS, SWEEP_METRICS, BatchResult, SweepError, SweepResult,
+                    run_batch, sweep)
 
-__all__ += ["SWEEP_METRICS", "SweepError", "SweepResult", "sweep"]
+__all__ += ["BATCH_METRICS", "SWEEP_METRICS", "BatchResult", "SweepError", "SweepResult",
+            "run_batch", "sweep"]
 from .errorlaw import estimation_error_law
 
 __all__ += ["estimation_error_law"]

@@ -1,300 +1,606 @@
-"""Batch simulation: many (delta, frequency) cases of one experiment at once.
+"""Batch runs: one experiment over a grid of any of its settings, all cases at once.
 
-All cases advance together, one sample per iteration, as numpy arrays over the cases (not a
-Python loop over simulations). A case with a longer period has fewer samples and drops out of
-the active set when it is done (cases are sorted by their sample count, so the active set is
-always a leading slice). Each case carries its plant, all its flexible modes and a sinusoidal
-exosystem [sin(w t), cos(w t)] in one augmented state, propagated exactly by its own matrix
-exponential, so the disturbance is integrated exactly.
+The data flow of a batch (:func:`run_batch`; :func:`sweep` is its short form over delta and the
+disturbance frequency):
 
-The control law is the same as :class:`~flexarm_lib.controllers.SMC` and
-:class:`~flexarm_lib.controllers.SMCDE` (written again here on arrays; a test checks that every
-case equals the single-run simulation). Metrics are accumulated chunk by chunk, so memory does
-not grow with the run length.
+1. **Cases.** Every point of the grid of named axes is a :class:`~flexarm_lib.scenarios.Scenario`
+   (validated like any run), built into its plant, controller and disturbance by the scenario
+   itself, so a case is exactly the single run ``run_scenario`` would do.
+2. **Groups.** Cases that share their structure (plant, controller class and the settings that
+   are not numbers, the kinds of disturbance parts) run together.
+3. **Law.** Per group, :meth:`SMC.stacked <flexarm_lib.controllers.SMC.stacked>` turns the cases'
+   controllers into one whose numbers are arrays over the cases: the control law that runs here
+   is the very ``step`` of the single controller, on arrays.
+4. **Plant and disturbance.** Each case carries its plant, all its flexible modes and its
+   disturbance's exosystem in one augmented state [x; z], propagated exactly by that case's
+   matrix exponential (:func:`~flexarm_lib.simulator.augmented`); steps are placed by
+   :meth:`~flexarm_lib.disturbances.Disturbance.step_events`, as in ``simulate``.
+5. **Window.** A :class:`WindowAccumulator` sums the metrics chunk by chunk (memory does not
+   grow with the run length); the estimation error is integrated exactly over each period from
+   the exosystem (:func:`~flexarm_lib.disturbances.period_integrals`).
+
+All cases advance together, one sample per iteration, as numpy arrays over the cases. A case
+with a longer period has fewer samples and drops out of the active set when it is done (cases
+are sorted by their sample count, so the active set is always a leading slice).
 """
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
+import numbers
 
 import numpy as np
+import scipy.linalg
 
 from ._checks import check_memory, finite_number
-from .controllers import SMCDE, extrapolation_weights
+from .controllers import DigitalController
+from .disturbances import Sine, Step, Constant, period_integrals
 from .exceptions import FlexarmError
 from .progress import Progress
-from .scenarios import get_scenario
-from .simulator import DIVERGENCE_LIMIT, sine_exosystem, zoh
+from .scenarios import Scenario, get_scenario
+from .simulator import DIVERGENCE_LIMIT, augmented, zoh
 
-#: metrics returned by :func:`sweep`, each an array of shape (len(delta), len(frequency_hz))
-SWEEP_METRICS = ("vibration_rms", "tip_rms", "est_error_rms", "est_error_samples_rms",
-                 "u_rms", "chattering", "s_rms")
+__all__ = ["BATCH_METRICS", "SWEEP_METRICS", "DISTURBANCE_AXES", "SweepError", "BatchResult",
+           "SweepResult", "WindowAccumulator", "run_batch", "sweep"]
+
+#: metrics of every batch case, each an array over the grid
+BATCH_METRICS = ("vibration_rms", "tip_rms", "est_error_rms", "est_error_samples_rms",
+                 "u_rms", "chattering", "s_rms", "vibration_peak", "est_overshoot")
+SWEEP_METRICS = BATCH_METRICS
+#: grid axes that set a field of the scenario's one disturbance part, -> (part classes, field)
+DISTURBANCE_AXES = {"amplitude": ((Sine, Step, Constant), "amplitude"),
+                    "frequency_hz": ((Sine,), "omega"),
+                    "phase": ((Sine,), "phase"),
+                    "t_start": ((Step,), "t_start")}
+#: numeric axes with a range the batch checks before building anything
+_RANGES = {"delta": (1e-5, 0.1, "s"), "frequency_hz": (0.0, 500.0, "Hz")}
 _CHUNK = 128
 
 
 class SweepError(FlexarmError):
-    """Bad sweep input."""
+    """Bad batch or sweep input."""
 
 
+# --------------------------------------------------------------------------------------------
+# the result
+# --------------------------------------------------------------------------------------------
 @dataclasses.dataclass(frozen=True)
-class SweepResult:
-    """Metrics over a (delta, frequency) grid.
+class BatchResult:
+    """Metrics over a grid of named axes.
 
     Attributes
     ----------
-    delta : ndarray, shape (nd,)
-        Estimation (and control) periods [s].
-    frequency_hz : ndarray, shape (nf,)
-        Disturbance frequencies [Hz].
-    amplitude : float
-        Disturbance amplitude [N m].
+    axes : dict
+        axis name -> values (a 1-D array: floats, or objects such as None or a controller name),
+        in the order of the grid's dimensions. Each axis is also an attribute (``result.delta``).
     metrics : dict
-        name -> array (nd, nf). ``est_error_rms`` is the continuous RMS of d - d_est over the
-        window, integrated exactly period by period; ``est_error_samples_rms`` the same at the
-        sample instants; ``vibration_rms`` (elastic tip deflection), ``tip_rms`` and ``s_rms`` are
-        taken at the sample instants; ``u_rms`` [N m]; ``chattering`` total variation of the torque
-        per second [N m/s]. NaN where the run diverged.
-    diverged : ndarray of bool, shape (nd, nf)
+        name -> array of the grid's shape. ``est_error_rms`` is the continuous RMS of d - d_est
+        over the window, integrated exactly period by period; ``est_error_samples_rms`` the same
+        at the sample instants; ``vibration_rms`` (elastic tip deflection), ``tip_rms`` and
+        ``s_rms`` are taken at the sample instants; ``u_rms`` [N m]; ``chattering`` total
+        variation of the torque per second [N m/s]; ``vibration_peak`` the largest elastic tip
+        deflection at a sample [m]; ``est_overshoot`` how far the estimate goes past the
+        disturbance in its own direction, max of sgn(d) (d_est - d) at the samples, >= 0 [N m]
+        (for a step: the extrapolation's overshoot). NaN where the run diverged.
+    diverged : ndarray of bool, the grid's shape
         True where a state exceeded the divergence limit: the controller stopped working.
     scenario : str
-    controller : str
-    taylor_order : int
+    settings : dict
+        The settings every case shares (each scenario field that is not an axis, and the
+        ``amplitude`` of a one-part disturbance); also attributes (``result.taylor_order``).
     window : (t0, t1) [s]
     """
 
-    delta: np.ndarray
-    frequency_hz: np.ndarray
-    amplitude: float
+    axes: dict
     metrics: dict
     diverged: np.ndarray
     scenario: str
-    controller: str
-    taylor_order: int
+    settings: dict
     window: tuple
 
     def __getitem__(self, name: str) -> np.ndarray:
+        if name not in self.metrics:
+            raise KeyError(f"unknown metric {name!r}; available: {', '.join(self.metrics)}")
         return self.metrics[name]
 
+    def __getattr__(self, name: str):
+        axes = self.__dict__.get("axes", {})
+        if name in axes:
+            return axes[name]
+        settings = self.__dict__.get("settings", {})
+        if name in settings:
+            return settings[name]
+        raise AttributeError(f"BatchResult has no attribute, axis or setting {name!r}; axes: "
+                             f"{', '.join(axes)}")
 
-def _as_grid(name, values, lo, hi):
-    arr = np.atleast_1d(np.asarray(values, dtype=float))
-    if arr.ndim != 1 or arr.size == 0:
-        raise SweepError(f"{name} must be a non-empty 1-D sequence")
-    if not np.all(np.isfinite(arr)) or np.any(arr < lo) or np.any(arr > hi):
-        raise SweepError(f"{name} values must lie in [{lo:g}, {hi:g}], got {arr.min():g}..{arr.max():g}")
-    return arr
+    @property
+    def shape(self) -> tuple:
+        return tuple(len(v) for v in self.axes.values())
+
+    def sel(self, **values) -> "BatchResult":
+        """The sub-grid at the given axis values (``result.sel(taylor_order=2, delta=1e-3)``);
+        the selected axes are removed. Floats match to 1e-9 relative."""
+        index = []
+        axes = {}
+        for name, vals in self.axes.items():
+            if name not in values:
+                index.append(slice(None))
+                axes[name] = vals
+                continue
+            index.append(_position(name, vals, values[name]))
+        unknown = set(values) - set(self.axes)
+        if unknown:
+            raise KeyError(f"unknown axis {sorted(unknown)}; axes: {', '.join(self.axes)}")
+        idx = tuple(index)
+        return BatchResult(axes=axes, metrics={k: v[idx] for k, v in self.metrics.items()},
+                           diverged=self.diverged[idx], scenario=self.scenario,
+                           settings={**self.settings, **values}, window=self.window)
+
+    def to_frame(self) -> np.ndarray:
+        """One row per case: a numpy record array with a column per axis, per metric and
+        ``diverged`` (``pandas.DataFrame(result.to_frame())`` if you use pandas)."""
+        grids = np.meshgrid(*[np.asarray(v, dtype=object) for v in self.axes.values()],
+                            indexing="ij")
+        columns = {name: g.ravel() for name, g in zip(self.axes, grids)}
+        for name, v in columns.items():
+            if all(isinstance(e, numbers.Real) and not isinstance(e, bool) for e in v):
+                columns[name] = v.astype(float)
+        columns.update({name: v.ravel() for name, v in self.metrics.items()})
+        columns["diverged"] = self.diverged.ravel()
+        return np.rec.fromarrays(list(columns.values()), names=list(columns))
+
+    def plot(self, metric: str = "vibration_rms", **kwargs):
+        """A map of one metric over the two free axes (log colour scale), or a curve over one;
+        see :func:`flexarm_lib.plots.plot_batch`. Returns the matplotlib Axes."""
+        from .plots import plot_batch
+        return plot_batch(self, metric, **kwargs)
 
 
-def _period_integrals(omega, delta):
-    """Integrals over [0, delta] of cos, sin, cos^2, sin^2, cos sin of (omega tau)."""
-    w, d = omega, delta
-    small = w * d < 1e-6
-    wsafe = np.where(small, 1.0, w)
-    ic = np.where(small, d, np.sin(w * d) / wsafe)
-    is_ = np.where(small, 0.5 * w * d * d, (1 - np.cos(w * d)) / wsafe)
-    icc = np.where(small, d, 0.5 * d + np.sin(2 * w * d) / (4 * wsafe))
-    iss = d - icc
-    ics = np.where(small, 0.5 * w * d * d, np.sin(w * d) ** 2 / (2 * wsafe))
-    return ic, is_, icc, iss, ics
+SweepResult = BatchResult
+
+
+def _position(name, values, value):
+    for i, v in enumerate(values):
+        if v is value or (isinstance(v, str) and v == value):
+            return i
+        if isinstance(v, numbers.Real) and isinstance(value, numbers.Real) and \
+                not isinstance(v, bool) and math.isclose(float(v), float(value), rel_tol=1e-9, abs_tol=0.0):
+            return i
+    raise KeyError(f"{name} = {value!r} is not on the grid; values: {list(values)}")
+
+
+# --------------------------------------------------------------------------------------------
+# the window accumulator
+# --------------------------------------------------------------------------------------------
+class WindowAccumulator:
+    """Sums of the metrics over the window [t0, t1), chunk by chunk, for the cases of a group.
+
+    Parameters
+    ----------
+    n : int
+        Plant states (the exosystem follows them in the augmented state).
+    C_vib, C_tip : ndarray (n,)
+        Output rows of the elastic tip deflection and the tip [m].
+    k_start, k_stop : ndarray of int (cases,)
+        Window as sample indices per case.
+    delta : ndarray (cases,)
+    h, m1, M2 : ndarray (cases, ne), (cases, ne), (cases, ne, ne)
+        Exosystem output row, and its period integrals: integral of d = m1 . z, of d^2 = z' M2 z.
+    corrections : dict
+        sample index -> (cases, a, r, span): at that sample a step of size a falls inside the
+        period of those cases, ``span`` before its end; r . z is the integral of the rest of d
+        over that span. Adds the exact change of the error integral.
+    """
+
+    _SUMS = ("vib2", "tip2", "s2", "ms", "es2", "u2", "tv")
+
+    def __init__(self, n, C_vib, C_tip, k_start, k_stop, delta, h, m1, M2, corrections):
+        nc = len(delta)
+        self.n, self.C = n, np.stack([C_vib, C_tip], axis=1)
+        self.k_start, self.k_stop, self.delta = k_start, k_stop, delta
+        self.h, self.m1, self.M2, self.corrections = h, m1, M2, corrections
+        self.sums = {name: np.zeros(nc) for name in self._SUMS}
+        self.peak_vib = np.zeros(nc)
+        self.overshoot = np.zeros(nc)
+        self.u_last = np.full(nc, np.nan)                   # last torque of the previous chunk
+
+    def add(self, k0: int, bx, bu, bde, bs) -> None:
+        """Rows k0 .. k0 + L - 1 of the first na cases: states (L, na, n + ne) at the sample
+        instants, torques, estimates and s (L, na)."""
+        L, na = bu.shape
+        kk = (k0 + np.arange(L))[:, None]
+        ks, ke = self.k_start[:na], self.k_stop[:na]
+        inwin = (kk >= ks) & (kk < ke)
+        if inwin.any():
+            n, sums, m = self.n, self.sums, inwin.astype(float)
+            msum = lambda v: np.einsum("lc,lc->c", m, v)         # window sum over the rows
+            y = bx[:, :, :n] @ self.C                        # (L, na, 2)
+            vib, tip = y[:, :, 0], y[:, :, 1]
+            z = [bx[:, :, n + i] for i in range(bx.shape[2] - n)]
+            h, m1, M2 = self.h[:na], self.m1[:na], self.M2[:na]
+            d = np.zeros_like(bu)
+            lin = np.zeros_like(bu)
+            quad = np.zeros_like(bu)
+            for i, zi in enumerate(z):                        # ne is 1 to a few: loops, not einsum
+                d += h[:, i] * zi
+                lin += m1[:, i] * zi
+                quad += M2[:, i, i] * zi * zi
+                for j in range(i):
+                    quad += 2.0 * M2[:, i, j] * zi * z[j]
+            e = d - bde
+            sums["vib2"][:na] += msum(vib * vib)
+            sums["tip2"][:na] += msum(tip * tip)
+            sums["s2"][:na] += msum(bs * bs)
+            sums["es2"][:na] += msum(e * e)
+            # the exact integral over each period of (d - d_est)^2, d from the exosystem
+            ms = quad - 2.0 * bde * lin + bde * bde * self.delta[:na]
+            for r in range(L):
+                hit = self.corrections.get(k0 + r)
+                if hit is not None:
+                    cases, a, rr, span = hit
+                    sel = cases < na
+                    cases, a, rr, span = cases[sel], a[sel], rr[sel], span[sel]
+                    zc = np.stack([zi[r, cases] for zi in z], axis=1)
+                    ms[r, cases] += 2 * a * (np.sum(rr * zc, axis=1) - bde[r, cases] * span) + a * a * span
+            sums["ms"][:na] += msum(ms)
+            sums["u2"][:na] += msum(bu * bu)
+            # total variation of u inside the window, continuing from the previous chunk
+            prev = np.vstack([self.u_last[None, :na], bu[:-1]])
+            before = (np.zeros((1, na), bool) if k0 == 0 else
+                      ((k0 - 1 >= ks) & (k0 - 1 < ke))[None])
+            pair = inwin & np.vstack([before, inwin[:-1]])
+            sums["tv"][:na] += np.sum(np.where(pair, np.abs(bu - prev), 0.0), axis=0)
+            self.peak_vib[:na] = np.maximum(self.peak_vib[:na], np.max(m * np.abs(vib), axis=0))
+            over = np.where(inwin, np.sign(d) * (bde - d), 0.0)
+            self.overshoot[:na] = np.maximum(self.overshoot[:na], np.max(over, axis=0))
+        self.u_last[:na] = bu[-1]
+
+    def result(self, n_window) -> dict:
+        """The metrics from the sums; n_window samples per case."""
+        s, nw, dd = self.sums, n_window.astype(float), self.delta
+        return {"vibration_rms": np.sqrt(s["vib2"] / nw), "tip_rms": np.sqrt(s["tip2"] / nw),
+                "est_error_rms": np.sqrt(np.maximum(s["ms"], 0.0) / (nw * dd)),
+                "est_error_samples_rms": np.sqrt(s["es2"] / nw), "u_rms": np.sqrt(s["u2"] / nw),
+                "chattering": s["tv"] / (nw * dd), "s_rms": np.sqrt(s["s2"] / nw),
+                "vibration_peak": self.peak_vib, "est_overshoot": self.overshoot}
+
+
+# --------------------------------------------------------------------------------------------
+# cases
+# --------------------------------------------------------------------------------------------
+def _axis_values(name, values):
+    arr = list(np.atleast_1d(np.asarray(values, dtype=object)).ravel()) \
+        if not isinstance(values, (str, dict)) else [values]
+    if not arr:
+        raise SweepError(f"the axis {name!r} needs at least one value")
+    if name in _RANGES:
+        lo, hi, unit = _RANGES[name]
+        for v in arr:
+            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not lo <= float(v) <= hi:
+                raise SweepError(f"{name} values must lie in [{lo:g}, {hi:g}] {unit}, got {v!r}")
+        arr = [float(v) for v in arr]
+    out = np.empty(len(arr), dtype=object)
+    out[:] = arr
+    if all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in arr):
+        return np.array(arr, dtype=float)
+    return out
+
+
+def _with_disturbance_setting(dist, name, value):
+    classes, field = DISTURBANCE_AXES[name]
+    idx = [i for i, p in enumerate(dist.parts) if isinstance(p, classes)]
+    if len(idx) != 1:
+        kinds = [type(p).__name__ for p in dist.parts] or ["no disturbance"]
+        raise SweepError(f"the axis {name!r} sets the {field} of the disturbance's one "
+                         f"{'/'.join(c.__name__ for c in classes)} part, but this disturbance has "
+                         f"{' + '.join(kinds)} ({dist.describe()}); give the disturbance as "
+                         f"disturbance={{'kind': ...}} or make 'disturbance' an axis")
+    v = finite_number(name, value, SweepError, nonnegative=name in ("frequency_hz", "t_start"))
+    if name == "frequency_hz":
+        v = 2 * math.pi * v
+    parts = list(dist.parts)
+    parts[idx[0]] = dataclasses.replace(parts[idx[0]], **{field: v})
+    return dataclasses.replace(dist, parts=tuple(parts))
+
+
+def _case(base: Scenario, point: dict) -> Scenario:
+    fields = {k: v for k, v in point.items() if k not in DISTURBANCE_AXES}
+    if "disturbance" in fields:
+        from .disturbances import disturbance_from_spec
+        fields["disturbance"] = disturbance_from_spec(fields["disturbance"])
+    sc = dataclasses.replace(base, **fields) if fields else base
+    dist = sc.disturbance
+    for name in DISTURBANCE_AXES:
+        if name in point:
+            dist = _with_disturbance_setting(dist, name, point[name])
+    return dataclasses.replace(sc, disturbance=dist) if dist is not sc.disturbance else sc
+
+
+# --------------------------------------------------------------------------------------------
+# the batch runner
+# --------------------------------------------------------------------------------------------
+def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) -> BatchResult:
+    """Run an experiment over a grid of named axes, all cases at once.
+
+    Parameters
+    ----------
+    scenario : str or Scenario
+        A scenario of ``data/scenarios.json`` ("fig3" ... "fig6") or a Scenario object.
+    grid : dict
+        axis name -> sequence of values; the result has one dimension per axis, in this order.
+        An axis is any scenario setting (``delta`` [s], ``taylor_order``, ``boundary``, ``k``
+        [N m], ``controller`` (a name of :data:`~flexarm_lib.controllers.CONTROLLERS`),
+        ``jump_threshold``, ``torque_limit``, ``c``, ``x0_q0``, ``plant_modes``, ``disturbance``
+        (specs) ...), or a setting of the disturbance's one part: ``amplitude`` [N m],
+        ``frequency_hz`` [Hz] and ``phase`` of a sine, ``t_start`` [s] of a step.
+    progress : bool or None
+        Show a progress bar; None (default): in a notebook, for a batch estimated above 2 s.
+    **settings
+        Fixed settings of every case, as for :func:`~flexarm_lib.scenarios.run_scenario`
+        (``disturbance={"kind": "step", "amplitude": 0.3, "t_start": 1.0}``, ``t_final`` ...).
+
+    Returns
+    -------
+    BatchResult
+
+    Raises
+    ------
+    SweepError
+        For an empty axis, a value out of range, or an axis the disturbance has no part for.
+    ScenarioError, DisturbanceError
+        For a setting a single run would refuse (the case is validated as a Scenario).
+    SizeError
+        For a grid whose arrays would exceed the memory budget, before anything is allocated.
+
+    Examples
+    --------
+    >>> import flexarm_lib as fl
+    >>> res = fl.run_batch("fig5", {"taylor_order": [0, 1], "delta": [1e-3, 2e-3]},
+    ...                    t_final=1.0, window=(0.5, 1.0))
+    >>> res.shape
+    (2, 2)
+    >>> bool(res.sel(taylor_order=1)["est_error_rms"][0] < res.sel(taylor_order=0)["est_error_rms"][0])
+    True
+    """
+    if not isinstance(grid, dict) or not grid:
+        raise SweepError("grid must be a non-empty dict of axis name -> values, e.g. "
+                         "{'delta': [1e-3, 2e-3], 'frequency_hz': [4.15, 10.0]}")
+    if isinstance(scenario, Scenario):
+        base = dataclasses.replace(scenario, **{k: v for k, v in settings.items()}) \
+            if settings else scenario
+        name = scenario.name
+    else:
+        base = get_scenario(scenario, **settings)
+        name = scenario
+    field_names = {f.name for f in dataclasses.fields(Scenario)} - {"name", "title"}
+    unknown = set(grid) - field_names - set(DISTURBANCE_AXES)
+    if unknown:
+        raise SweepError(f"unknown axis {sorted(unknown)}; an axis is a scenario setting "
+                         f"({', '.join(sorted(field_names))}) or {', '.join(DISTURBANCE_AXES)}")
+    axes = {axis: _axis_values(axis, values) for axis, values in grid.items()}
+    shape = tuple(len(v) for v in axes.values())
+    n_cases = int(np.prod(shape))
+    modes = max([base.plant_modes] + [int(v) for v in axes.get("plant_modes", [])])
+    na_ = 2 * modes + 2 + max(base.disturbance.n_states, 2)
+    check_memory(8.0 * n_cases * (na_**2 + (_CHUNK + 2) * (na_ + 4) + 60),
+                 f"a batch of {' x '.join(map(str, shape))} = {n_cases} cases",
+                 "use fewer values per axis (or split the grid into several batches)")
+    cases = [_case(base, dict(zip(axes, point)))
+             for point in itertools.product(*axes.values())]
+    if any(c.disturbance.functions for c in cases):
+        raise SweepError("a disturbance given as a function of time has no exosystem and cannot "
+                         "be batched; run it with simulate(), which integrates it by quadrature")
+    if any(c.delta > c.t_final for c in cases):
+        raise SweepError("every delta must be <= t_final (the run holds no whole period)")
+    built = [c.build() for c in cases]
+    groups: dict = {}
+    for i, (plant, ctl, _, dist) in enumerate(built):
+        key = (id(plant), ctl.batch_key(), tuple(type(p) for p in dist.parts))
+        groups.setdefault(key, []).append(i)
+    metrics = {m: np.full(n_cases, np.nan) for m in BATCH_METRICS}
+    diverged = np.zeros(n_cases, dtype=bool)
+    counts = np.array([math.floor(c.t_final / c.delta + 1e-9) for c in cases])
+    work = float(np.sum(counts))
+    steps = sum(int(counts[idx].max()) for idx in groups.values())
+    with Progress(steps, f"batch {' x '.join(map(str, shape))}", progress,
+                  work / 4e6 + steps * 4e-5) as bar:
+        done = 0
+        for idx in groups.values():
+            out, div = _run_group([cases[i] for i in idx], [built[i] for i in idx], bar, done)
+            done += int(counts[idx].max())
+            for m in BATCH_METRICS:
+                metrics[m][idx] = np.where(div, np.nan, out[m])
+            diverged[idx] = div
+    return BatchResult(axes=axes, metrics={m: v.reshape(shape) for m, v in metrics.items()},
+                       diverged=diverged.reshape(shape), scenario=name,
+                       settings=_shared_settings(base, axes),
+                       window=base.window if "window" not in axes else None)
+
+
+def _shared_settings(base: Scenario, axes: dict) -> dict:
+    out = {f.name: getattr(base, f.name) for f in dataclasses.fields(Scenario)
+           if f.name not in axes and f.name not in ("name", "title")}
+    if len(base.disturbance.parts) == 1 and "amplitude" not in axes and "disturbance" not in axes:
+        out["amplitude"] = base.disturbance.parts[0].amplitude
+    return out
+
+
+def _run_group(cases, built, bar, done):
+    """One group of cases of one structure; returns (metrics per case, diverged per case)."""
+    plant = built[0][0]
+    n, ne = plant.n_states, built[0][3].n_states
+    na_ = n + ne
+    deltas = np.array([c.delta for c in cases])
+    counts = np.array([math.floor(c.t_final / c.delta + 1e-9) for c in cases])
+    order = np.argsort(-counts, kind="stable")            # longest first: active set = a prefix
+    cases = [cases[i] for i in order]
+    built = [built[i] for i in order]
+    dd, counts = deltas[order], counts[order]
+    nc = len(cases)
+    B_aug = np.vstack([plant.B, np.zeros((ne, 1))])
+    Phi = np.empty((nc, na_, na_))
+    Gam = np.empty((nc, na_))
+    H = np.empty((nc, ne))
+    m1 = np.empty((nc, ne))
+    M2 = np.empty((nc, ne, ne))
+    X = np.zeros((nc, na_))
+    pre, post, corr = {}, {}, {}
+    for i, ((_, _, x0, dist), d) in enumerate(zip(built, dd)):
+        M = augmented(plant.A, plant.B, dist)
+        Phi[i], Gam[i] = zoh(M, B_aug, d)
+        G, h = dist.generator(), dist.output()
+        I_d, M2[i] = period_integrals(G, h, d)
+        H[i], m1[i] = h, h @ I_d
+        X[i, :n], X[i, n:] = x0, dist.state(0.0)
+        seen = set()
+        for k, tau, col in dist.step_events(d, int(counts[i])):
+            if tau == 0:
+                pre.setdefault(k, []).append((i, col))
+                continue
+            if k in seen:
+                raise SweepError(f"two steps fall inside one period (sample {k}, delta = {d:g} s); "
+                                 f"the batch integrates one step per period: run it with simulate()")
+            seen.add(k)
+            post.setdefault(k, []).append((i, _expm_column(M, d - tau, n + col)))
+            corr.setdefault(k, []).append((i, h[col], h @ (I_d - period_integrals(G, h, tau)[0]),
+                                           d - tau))
+    pre = {k: (np.array([i for i, _ in v]), np.array([n + c for _, c in v])) for k, v in pre.items()}
+    post = {k: (np.array([i for i, _ in v]), np.array([j for _, j in v])) for k, v in post.items()}
+    corr = {k: (np.array([e[0] for e in v]), np.array([e[1] for e in v]),
+                np.array([e[2] for e in v]), np.array([e[3] for e in v])) for k, v in corr.items()}
+    t0, t1 = np.array([c.window for c in cases]).T
+    k_start = np.ceil(t0 / dd - 1e-9).astype(int)
+    k_stop = np.minimum(np.ceil(t1 / dd - 1e-9).astype(int), counts)
+    n_window = np.maximum(k_stop - k_start, 0)
+    if np.any(n_window == 0):
+        raise SweepError(f"the window {cases[0].window} s holds no sample for some delta; widen it")
+    C_tip = plant.C[0]
+    C_vib = C_tip.copy()
+    C_vib[0] -= plant.params.length
+    acc = WindowAccumulator(n, C_vib, C_tip, k_start, k_stop, dd, H, m1, M2, corr)
+    lim = np.array([math.inf if c.torque_limit is None else c.torque_limit for c in cases])
+    limited = bool(np.isfinite(lim).any())
+    law: DigitalController = type(built[0][1]).stacked([b[1] for b in built])
+    diverged = np.zeros(nc, dtype=bool)
+    buf_x = np.empty((_CHUNK, nc, na_))
+    buf_u = np.empty((_CHUNK, nc))
+    buf_de = np.empty((_CHUNK, nc))
+    buf_s = np.empty((_CHUNK, nc))
+    Nmax, k = int(counts[0]), 0
+    with np.errstate(over="ignore", invalid="ignore"):
+        while k < Nmax:
+            na = int(np.sum(counts > k))
+            if na != law.n_cases:
+                law.restrict(na)
+            seg_end = int(counts[na - 1])
+            Pa, Ga, la = Phi[:na], Gam[:na], lim[:na]
+            while k < seg_end:
+                L = min(_CHUNK, seg_end - k)
+                Xa = X[:na]
+                for r in range(L):
+                    kk = k + r
+                    if kk in pre:
+                        i, j = pre[kk]
+                        Xa[i, j] += 1.0                      # a step on this sample instant
+                    u = _step(law, np.ascontiguousarray(Xa[:, :4].T))
+                    if limited:
+                        u = np.clip(u, -la, la)
+                        law.applied(u)
+                    buf_x[r, :na] = Xa
+                    buf_u[r, :na] = u
+                    buf_de[r, :na] = law.d_est
+                    buf_s[r, :na] = law.s
+                    Xa = np.matmul(Pa, Xa[:, :, None])[:, :, 0] + Ga * u[:, None]
+                    if kk in post:
+                        i, J = post[kk]
+                        Xa[i] += J                           # a step inside this period
+                X[:na] = Xa
+                acc.add(k, buf_x[:L, :na], buf_u[:L, :na], buf_de[:L, :na], buf_s[:L, :na])
+                bad = ~np.all(np.isfinite(X[:na]) & (np.abs(X[:na]) < DIVERGENCE_LIMIT), axis=1)
+                if bad.any():
+                    diverged[:na] |= bad
+                    X[:na][bad] = 0.0
+                k += L
+                bar.update(done + k)
+    out = acc.result(n_window)
+    inverse = np.empty(nc, dtype=int)
+    inverse[order] = np.arange(nc)
+    return {m: v[inverse] for m, v in out.items()}, diverged[inverse]
+
+
+def _step(law, rows):
+    """The stacked law on the rows of the state; refuses a law that does not run on arrays."""
+    try:
+        u = law.step(rows)
+    except (TypeError, ValueError) as exc:
+        raise SweepError(f"{type(law).__name__} cannot run in a batch: its step does not work on "
+                         f"arrays over cases ({exc}); write its branches with "
+                         f"flexarm_lib.controllers.switching / where, or run it with simulate()") from None
+    u = np.asarray(u, dtype=float)
+    if u.shape != (rows.shape[1],):
+        raise SweepError(f"{type(law).__name__} cannot run in a batch: its step returned shape "
+                         f"{u.shape} for {rows.shape[1]} cases")
+    return u
+
+
+def _expm_column(M, tau, col):
+    """Column ``col`` of e^{M tau}."""
+    return scipy.linalg.expm(M * tau)[:, col]
 
 
 def sweep(scenario: str, delta, frequency_hz, amplitude: float | None = None,
-          progress: bool | None = None, **overrides) -> SweepResult:
-    """Run a named experiment over a grid of estimation periods and disturbance frequencies.
+          progress: bool | None = None, **overrides) -> BatchResult:
+    """Run a named experiment over a grid of estimation periods and sine frequencies.
+
+    The short form of :func:`run_batch` with the axes delta and frequency_hz: the disturbance
+    is amplitude sin(2 pi f t).
 
     Parameters
     ----------
     scenario : str
-        A scenario of ``data/scenarios.json`` ("fig3" ... "fig6"): plant, controller, gains,
-        initial condition, duration and metric window come from it.
+        A scenario of ``data/scenarios.json`` ("fig3" ... "fig6").
     delta : sequence of float
         Estimation periods [s], 1e-5 .. 0.1.
     frequency_hz : sequence of float
-        Disturbance frequencies [Hz], 0 .. 500. The disturbance is
-        amplitude sin(2 pi f t).
+        Disturbance frequencies [Hz], 0 .. 500.
     amplitude : float, optional
         [N m]; default the scenario's sine amplitude (0.5 N m if it has none).
     progress : bool or None
         Show a progress bar; None (default): in a notebook, for a sweep estimated above 2 s.
     **overrides
         Any scenario setting (``controller="SMC"``, ``taylor_order=2``, ``boundary=0.1``, ``k``,
-        ``x0_q0``, ``t_final``, ``window`` ...).
+        ``x0_q0``, ``t_final``, ``window`` ...). A ``disturbance`` must have one sine part (its
+        frequency is the axis); for other disturbances use :func:`run_batch`.
 
     Returns
     -------
-    SweepResult
+    BatchResult
+        Axes ``delta`` and ``frequency_hz``; ``result["est_error_rms"]`` has shape
+        (len(delta), len(frequency_hz)).
 
-    Raises
-    ------
-    SweepError
-        For a grid or amplitude outside its range.
-    SizeError
-        For a grid whose arrays would exceed the memory budget (1 GB by default; see
-        :func:`flexarm_lib._checks.memory_limit`), before anything is allocated.
+    Examples
+    --------
+    >>> import flexarm_lib as fl
+    >>> res = fl.sweep("fig5", delta=[1e-3, 4e-3], frequency_hz=[4.15], t_final=1.0, window=(0.5, 1.0))
+    >>> res["est_error_rms"].shape
+    (2, 1)
+    >>> bool(res["est_error_rms"][1, 0] > res["est_error_rms"][0, 0])
+    True
     """
-    base = get_scenario(scenario, **{k: v for k, v in overrides.items() if k != "disturbance"})
-    deltas = _as_grid("delta", delta, 1e-5, 0.1)
-    freqs = _as_grid("frequency_hz", frequency_hz, 0.0, 500.0)
+    base = get_scenario(scenario, **overrides)
+    sines = base.disturbance.sines
+    if "disturbance" in overrides:
+        if len(base.disturbance.parts) != 1 or len(sines) != 1:
+            raise SweepError(f"sweep varies the frequency of a sine; this disturbance is "
+                             f"{base.disturbance.describe()}: use run_batch with your own axes")
+        dist = overrides.pop("disturbance")
+    else:
+        dist = {"kind": "sine", "amplitude": sines[0][0] if len(sines) == 1 else 0.5,
+                "frequency_hz": 1.0}
+    grid = {"delta": delta, "frequency_hz": frequency_hz}
     if amplitude is None:
-        amplitude = base.disturbance.sines[0][0] if base.disturbance.sines else 0.5
+        return run_batch(scenario, grid, progress=progress, disturbance=dist, **overrides)
     amplitude = finite_number("amplitude", amplitude, SweepError, unit="N m")
-    if np.any(deltas > base.t_final):
-        raise SweepError(f"every delta must be <= t_final = {base.t_final} s")
-    t0, t1 = base.window
-    plant, ctl, x0, _ = dataclasses.replace(base, delta=float(deltas[0])).build()
-    estimator = isinstance(ctl, SMCDE)
-    order = base.taylor_order if estimator else 0
-    c = np.array(ctl.surface.c)
-    K = np.array(ctl._K)
-    g, kgain, boundary = ctl.g, ctl.k, ctl.boundary
-
-    # the per-case matrices and chunk buffers: refuse before allocating
-    n_cases = deltas.size * freqs.size
-    check_memory(8.0 * n_cases * ((plant.n_states + 2) ** 2 + (_CHUNK + 2) * (plant.n_states + 4) + 40),
-                 f"a sweep of {deltas.size} x {freqs.size} = {n_cases} cases",
-                 "use fewer deltas or frequencies (or split the grid into several sweeps)")
-    # cases, sorted by sample count (longest first)
-    dd, ff = np.meshgrid(deltas, freqs, indexing="ij")
-    dd, ff = dd.ravel(), ff.ravel()
-    counts = np.floor(base.t_final / dd + 1e-9).astype(int)
-    order_idx = np.argsort(-counts, kind="stable")
-    dd, ff, counts = dd[order_idx], ff[order_idx], counts[order_idx]
-    nc = dd.size
-    omega = 2 * np.pi * ff
-    n = plant.n_states
-    na_ = n + 2
-    B_aug = np.vstack([plant.B, np.zeros((2, 1))])
-    Phi = np.empty((nc, na_, na_))
-    Gam = np.empty((nc, na_))
-    for i in range(nc):
-        # plant + exosystem [sin, cos]; the torque enters through the plant's column only
-        Phi[i], Gam[i] = zoh(sine_exosystem(plant.A, plant.B, omega[i], amplitude), B_aug, dd[i])
-    ic, is_, icc, iss, ics = _period_integrals(omega, dd)
-    # outputs at the sample instants: vibration, tip, s
-    C_out = np.zeros((3, na_))
-    C_out[0, :n] = plant.C[0]
-    C_out[0, 0] -= plant.params.length
-    C_out[1, :n] = plant.C[0]
-    C_out[2, :4] = c
-    k_start = np.ceil(t0 / dd - 1e-9).astype(int)
-    k_stop = np.minimum(np.ceil(t1 / dd - 1e-9).astype(int), counts)
-    n_window = np.maximum(k_stop - k_start, 0)
-    if np.any(n_window == 0):
-        raise SweepError(f"the window {base.window} s holds no sample for some delta; widen it")
-
-    acc = {name: np.zeros(nc) for name in ("vib2", "tip2", "s2", "ms", "es2", "u2", "tv")}
-    diverged = np.zeros(nc, dtype=bool)
-    X = np.zeros((nc, na_))
-    X[:, :n] = x0
-    X[:, n + 1] = 1.0                                  # z(0) = [sin 0, cos 0]
-    s_prev = np.zeros(nc)
-    ueq_prev = np.zeros(nc)
-    u_prev = np.zeros(nc)
-    H = np.zeros((order + 1, nc))                      # past averages, newest first
-    weights = [extrapolation_weights(m, ctl.derivatives if estimator else "polynomial")
-               for m in range(order + 1)]
-    CK = np.stack([c, K], axis=1)                      # (4, 2): s and u_eq in one product
-    inv_gd = 1.0 / (g * dd)
-    Nmax = int(counts[0])
-    k = 0
-    buf_x = np.empty((_CHUNK, nc, na_))
-    buf_u = np.empty((_CHUNK, nc))
-    buf_de = np.empty((_CHUNK, nc))
-    u_last = np.full(nc, np.nan)                       # last torque of the previous chunk
-    # a deterministic estimate of the run time (case-steps and steps), for the progress bar
-    estimate_s = float(np.sum(counts)) / 4e6 + Nmax * 3e-5
-    with np.errstate(over="ignore", invalid="ignore"), \
-            Progress(Nmax, f"sweep {deltas.size} x {freqs.size}", progress, estimate_s) as bar:
-        while k < Nmax:
-            na = int(np.sum(counts > k))               # active cases: a leading slice
-            seg_end = int(counts[na - 1])
-            Pa, Ga, ig = Phi[:na], Gam[:na], inv_gd[:na]
-            sp, up, uq, Ha = s_prev[:na], u_prev[:na], ueq_prev[:na], H[:, :na]
-            while k < seg_end:
-                L = min(_CHUNK, seg_end - k)
-                Xa = X[:na]
-                for r in range(L):
-                    kk = k + r
-                    SU = Xa[:, :4] @ CK
-                    s, ueq = SU[:, 0], SU[:, 1]
-                    if estimator and kk > 0:
-                        d_avg = (s - sp) * ig - up + 0.5 * (ueq + uq)      # (13)
-                        Ha[1:] = Ha[:-1]
-                        Ha[0] = d_avg
-                        w = weights[min(kk, order + 1) - 1]
-                        d_est = w @ Ha[: w.size]                             # (14)
-                    else:
-                        d_est = np.zeros(na)
-                    if boundary is None:
-                        sw = kgain * np.sign(s)
-                    else:
-                        sw = kgain * np.clip(s * (1.0 / boundary), -1.0, 1.0)
-                    u = ueq - sw - d_est                                     # (15)
-                    buf_x[r, :na] = Xa
-                    buf_u[r, :na] = u
-                    buf_de[r, :na] = d_est
-                    Xa = np.matmul(Pa, Xa[:, :, None])[:, :, 0] + Ga * u[:, None]
-                    sp[:], uq[:], up[:] = s, ueq, u
-                X[:na] = Xa
-                _flush(buf_x[:L, :na], buf_u[:L, :na], buf_de[:L, :na], k, na, acc, u_last,
-                       C_out, amplitude, ic, is_, icc, iss, ics, k_start, k_stop, dd, n)
-                bad = ~np.all(np.isfinite(X[:na]) & (np.abs(X[:na]) < DIVERGENCE_LIMIT), axis=1)
-                if bad.any():
-                    diverged[:na] |= bad
-                    X[:na][bad] = 0.0
-                    Ha[:, bad] = 0.0
-                    sp[bad] = up[bad] = uq[bad] = 0.0
-                k += L
-                bar.update(k)
-
-    nw = n_window.astype(float)
-    out = {
-        "vibration_rms": np.sqrt(acc["vib2"] / nw),
-        "tip_rms": np.sqrt(acc["tip2"] / nw),
-        "est_error_rms": np.sqrt(acc["ms"] / (nw * dd)),
-        "est_error_samples_rms": np.sqrt(acc["es2"] / nw),
-        "u_rms": np.sqrt(acc["u2"] / nw),
-        "chattering": acc["tv"] / (nw * dd),
-        "s_rms": np.sqrt(acc["s2"] / nw),
-    }
-    inverse = np.empty(nc, dtype=int)
-    inverse[order_idx] = np.arange(nc)
-    shape = (deltas.size, freqs.size)
-    metrics = {}
-    for name, v in out.items():
-        v = np.where(diverged, np.nan, v)
-        metrics[name] = v[inverse].reshape(shape)
-    return SweepResult(delta=deltas, frequency_hz=freqs, amplitude=amplitude, metrics=metrics,
-                       diverged=diverged[inverse].reshape(shape), scenario=scenario,
-                       controller=base.controller, taylor_order=order, window=base.window)
-
-
-def _flush(bx, bu, bde, k0, na, acc, u_last, C_out, a, ic, is_, icc, iss, ics,
-           k_start, k_stop, dd, n):
-    """Accumulate the window sums of one chunk (rows k0 .. k0 + L - 1, first na cases)."""
-    L = bx.shape[0]
-    kk = (k0 + np.arange(L))[:, None]
-    inwin = (kk >= k_start[None, :na]) & (kk < k_stop[None, :na])
-    if not inwin.any():
-        return
-    y = bx @ C_out.T                                    # (L, na, 3)
-    z1, z2 = bx[:, :, n], bx[:, :, n + 1]
-    de = bde
-    m = inwin.astype(float)
-    acc["vib2"][:na] += np.sum(m * y[:, :, 0] ** 2, axis=0)
-    acc["tip2"][:na] += np.sum(m * y[:, :, 1] ** 2, axis=0)
-    acc["s2"][:na] += np.sum(m * y[:, :, 2] ** 2, axis=0)
-    acc["es2"][:na] += np.sum(m * (a * z1 - de) ** 2, axis=0)
-    # exact integral over the period of (a sin(theta + w tau) - d_est)^2, theta from z
-    ms = (a * a * (z1 * z1 * icc[:na] + 2 * z1 * z2 * ics[:na] + z2 * z2 * iss[:na])
-          - 2 * a * de * (z1 * ic[:na] + z2 * is_[:na]) + de * de * dd[:na])
-    acc["ms"][:na] += np.sum(m * ms, axis=0)
-    acc["u2"][:na] += np.sum(m * bu**2, axis=0)
-    # total variation of u inside the window, continuing from the previous chunk
-    prev = np.vstack([u_last[None, :na], bu[:-1]])
-    step = np.abs(bu - prev)
-    pair = inwin & np.vstack([np.zeros((1, na), bool) if k0 == 0 else
-                              ((k0 - 1 >= k_start[:na]) & (k0 - 1 < k_stop[:na]))[None],
-                              inwin[:-1]])
-    acc["tv"][:na] += np.sum(np.where(pair, step, 0.0), axis=0)
-    u_last[:na] = bu[-1]
+    return run_batch(scenario, {**grid, "amplitude": [amplitude]}, progress=progress,
+                     disturbance=dist, **overrides).sel(amplitude=amplitude)

@@ -6,6 +6,14 @@ instant T = k delta and returns the torque u [N m] held until the next instant (
 hold). The same object runs in :func:`~flexarm_lib.simulator.simulate`, in a test that feeds
 it hand-made samples, and behind a widget. The arithmetic is plain Python on floats: a step is
 a handful of multiplications, and numpy's per-call overhead would dominate it.
+
+The batch runner (:mod:`flexarm_lib.batch`) runs the *same* ``step`` on arrays over cases:
+:meth:`SMC.stacked` turns one controller per case into one whose numbers are arrays, and the
+law is written so that it means the same on floats and on arrays (:func:`switching` and
+:func:`where` are its only branches). There is one description of each law.
+
+The controllers a scenario, a sweep, a widget or the command line can name are in
+:data:`CONTROLLERS`; a new one is a subclass plus ``@register_controller``.
 """
 from __future__ import annotations
 
@@ -20,6 +28,10 @@ import scipy.linalg
 from .exceptions import FlexarmError
 from ._checks import finite_number, integer
 from .models import ArmModel
+
+__all__ = ["ControllerError", "SlidingSurface", "DigitalController", "CONTROLLER_MEMBERS",
+           "CONTROLLERS", "register_controller", "switching", "dot", "where", "SMC", "SMCDE", "SMCPE",
+           "extrapolation_weights", "design_surface"]
 
 
 class ControllerError(FlexarmError):
@@ -152,13 +164,105 @@ CONTROLLER_MEMBERS = ("delta", "surface", "s", "d_est", "d_avg", "reset", "step"
 # --------------------------------------------------------------------------------------------
 # controllers
 # --------------------------------------------------------------------------------------------
-def switching(s: float, boundary: float | None) -> float:
+def switching(s, boundary=None):
     """sgn(s) if boundary is None, else the saturation sat(s / boundary) of the paper's
-    practical implementation (the boundary layer of width boundary in s)."""
+    practical implementation (the boundary layer of width boundary in s).
+
+    ``s`` is a float (one controller) or an array over cases (a stacked controller of the batch
+    runner, :meth:`SMC.stacked`; then ``boundary`` may be an array too): the one switching law of
+    every controller here.
+    """
+    if isinstance(s, np.ndarray):
+        return np.sign(s) if boundary is None else np.minimum(np.maximum(s / boundary, -1.0), 1.0)
     if boundary is None:
         return 1.0 if s > 0 else (-1.0 if s < 0 else 0.0)
     v = s / boundary
     return 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
+
+
+def dot(coefficients, x):
+    """c1 x[0] + c2 x[1] + c3 x[2] + c4 x[3]: for a state tuple of floats, and for a stacked
+    controller's state, a (4, cases) array (then the coefficients are floats or arrays over
+    the cases)."""
+    if isinstance(coefficients, np.ndarray):       # one set for all cases (see SMC.stacked)
+        return coefficients @ x
+    c1, c2, c3, c4 = coefficients
+    return c1 * x[0] + c2 * x[1] + c3 * x[2] + c4 * x[3]
+
+
+def where(condition, a, b):
+    """``a`` where ``condition`` holds, else ``b``: for floats and for arrays over cases."""
+    if isinstance(condition, np.ndarray):
+        return np.where(condition, a, b)
+    return a if condition else b
+
+
+#: controller name -> class: the names scenarios, sweeps, widgets and the command line accept
+CONTROLLERS: dict[str, type] = {}
+
+
+def register_controller(cls: type) -> type:
+    """Add a controller class to :data:`CONTROLLERS` under its ``name`` (use as a decorator).
+
+    The class must implement :class:`DigitalController` and build itself from a scenario with
+    ``from_scenario(model, scenario)`` (the subclasses of :class:`SMC` inherit both).
+    """
+    name = getattr(cls, "name", None)
+    if not isinstance(name, str) or not name:
+        raise ControllerError(f"{cls!r} needs a class attribute 'name' (a non-empty string)")
+    missing = [m for m in CONTROLLER_MEMBERS + ("from_scenario",)
+               if m not in ("s", "d_est", "d_avg", "delta", "surface") and not hasattr(cls, m)]
+    if missing:
+        raise ControllerError(f"{cls.__name__} lacks {', '.join(missing)}: a controller implements "
+                              f"DigitalController and from_scenario")
+    CONTROLLERS[name] = cls
+    return cls
+
+
+def _numeric(v) -> bool:
+    return isinstance(v, (int, float, np.floating, np.integer)) and not isinstance(v, bool)
+
+
+def _same(a, b) -> bool:
+    if a is b:
+        return True
+    try:
+        return bool(a == b)
+    except Exception:
+        return False
+
+
+def _stack(name: str, values: list):
+    """One attribute of a stacked controller from its value in each case."""
+    v0 = values[0]
+    if all(_numeric(v) for v in values):
+        return v0 if all(v == v0 for v in values) else np.array(values, dtype=float)
+    if isinstance(v0, tuple) and all(isinstance(v, tuple) and len(v) == len(v0) for v in values) \
+            and all(_numeric(e) for v in values for e in v):
+        return tuple(_stack(name, [v[i] for v in values]) for i in range(len(v0)))
+    if all(_same(v, v0) for v in values):
+        return v0
+    if name == "surface":                  # not used by the law (it reads _c): kept per case
+        return tuple(values)
+    raise ControllerError(f"these controllers cannot run as one batch: they differ in {name!r} "
+                          f"({v0!r} vs others)")
+
+
+def _structure(value):
+    """What of an attribute fixes the structure of a batch (a number does not; None does)."""
+    if value is None or isinstance(value, (bool, int, str)):
+        return value
+    if _numeric(value) or isinstance(value, (tuple, list, np.ndarray, SlidingSurface)):
+        return "number"
+    return id(value)
+
+
+def _take(value, n_old: int, n: int):
+    if isinstance(value, np.ndarray) and value.ndim >= 1 and value.shape[0] == n_old:
+        return value[:n]
+    if isinstance(value, (tuple, list)) and not isinstance(value, str):
+        return type(value)(_take(v, n_old, n) for v in value)
+    return value
 
 
 class SMC:
@@ -191,8 +295,64 @@ class SMC:
         self.boundary = None if boundary is None else _finite("boundary", boundary, positive=True)
         self.delta = _finite("delta", delta, positive=True)
         self.g = float(self.surface.input_gain(model))
+        self._c = self.surface.c
+        self._inv_g_delta = 1.0 / (self.g * self.delta)
         self._K = tuple(float(v) for v in self.surface.equivalent_control_gains(model))
         self.reset()
+
+    @classmethod
+    def from_scenario(cls, model: ArmModel, scenario) -> "SMC":
+        """The controller of a :class:`~flexarm_lib.scenarios.Scenario` (its c, k, boundary,
+        delta) on the control model; subclasses add the settings they take."""
+        return cls(model, c=scenario.c, k=scenario.k, boundary=scenario.boundary,
+                   delta=scenario.delta)
+
+    # ---- many cases at once: the batch runner's view of the same law ----------------------
+    @classmethod
+    def stacked(cls, controllers) -> "SMC":
+        """One controller running many cases at once, from one controller per case.
+
+        Every number that differs between the cases (k, delta, boundary, g, the gradients and
+        gains ...) becomes an array over the cases, and ``step`` then takes the state as rows
+        x[i] of arrays over the cases and returns an array of torques: the same code as the
+        single controller, on arrays (:func:`switching` and :func:`where` are the only
+        operations that need to know). The cases must share their structure
+        (:meth:`batch_key`); else ControllerError.
+        """
+        ctls = list(controllers)
+        if not ctls:
+            raise ControllerError("stacked needs at least one controller")
+        first = ctls[0]
+        if any(type(c) is not type(first) for c in ctls):
+            raise ControllerError("stacked needs controllers of one class, got "
+                                  f"{sorted({type(c).__name__ for c in ctls})}")
+        new = object.__new__(type(first))
+        common = set()
+        for name in vars(first):
+            value = _stack(name, [vars(c)[name] for c in ctls])
+            if isinstance(value, tuple) and value and all(_numeric(v) for v in value):
+                value = np.array(value)          # the same numbers in every case: one vector
+                common.add(name)
+            new.__dict__[name] = value
+        new._common = frozenset(common)
+        new.n_cases = len(ctls)
+        new.reset()
+        return new
+
+    def batch_key(self) -> tuple:
+        """What must be equal for controllers to run as one batch: the class and every setting
+        that is not a number (a Taylor order, sgn or a layer, a jump guard or none)."""
+        return (type(self),) + tuple((name, _structure(v)) for name, v in sorted(vars(self).items())
+                                     if name not in ("n_cases", "_common"))
+
+    def restrict(self, n: int) -> None:
+        """Keep the first n cases of a stacked controller (the batch runner drops the cases that
+        have finished)."""
+        n_old = self.n_cases
+        for name, v in list(vars(self).items()):
+            if name not in self._common:
+                self.__dict__[name] = _take(v, n_old, n)
+        self.n_cases = n
 
     def reset(self) -> None:
         """Forget the past: the next step is the first sample."""
@@ -210,18 +370,11 @@ class SMC:
         u = u_eq - k switch(s) - d_estimated: (6) for SMC (no estimate), (15) for the
         estimators, whose ``_estimate`` sets d_estimated first.
         """
-        c1, c2, c3, c4 = self.surface.c
-        _, K1, K2, K3 = self._K
-        s = c1 * x[0] + c2 * x[1] + c3 * x[2] + c4 * x[3]                 # (4)
-        u_eq = K1 * x[1] + K2 * x[2] + K3 * x[3]                          # (6)
+        s = dot(self._c, x)                                              # (4)
+        u_eq = dot(self._K, x)                                           # (6)
         if self.k_step > 0:
             self._estimate(x, s, u_eq)
-        b = self.boundary                                                 # switching(s, b), inlined
-        if b is None:
-            sw = self.k if s > 0 else (-self.k if s < 0 else 0.0)
-        else:
-            v = s / b
-            sw = self.k * (1.0 if v > 1.0 else (-1.0 if v < -1.0 else v))
+        sw = self.k * switching(s, self.boundary)
         self.s, self.u_eq, self.switch_term = s, u_eq, sw
         self.u = u = u_eq - sw - self.d_est
         self.k_step += 1
@@ -326,21 +479,30 @@ class SMCDE(SMC):
 
     def _estimate(self, x, s: float, u_eq: float) -> None:
         # (13), written with the torque held over the last period
-        d_avg = (s - self.s) / (self.g * self.delta) - self.u + 0.5 * (u_eq + self.u_eq)
+        d_avg = (s - self.s) * self._inv_g_delta - self.u + 0.5 * (u_eq + self.u_eq)
         hist = self.history
         hist.insert(0, d_avg)
         if len(hist) > self.taylor_order + 1:
             del hist[-1]
         order = len(hist) - 1
+        w = self._weights[order]
+        d_est = w[0] * hist[0]
+        for j in range(1, order + 1):                                     # (14)
+            d_est = d_est + w[j] * hist[j]
         jt = self.jump_threshold
-        if jt is not None and order > 0 and any(
-                abs(hist[j] - hist[j + 1]) > jt for j in range(order)):
-            order = 0                                                 # jump guard
-        d_est = 0.0
-        for wj, hj in zip(self._weights[order], hist):                    # (14)
-            d_est += wj * hj
+        if jt is not None and order > 0:                                  # jump guard: order 0
+            jump = abs(hist[0] - hist[1]) > jt
+            for j in range(1, order):
+                jump = jump | (abs(hist[j] - hist[j + 1]) > jt)
+            d_est = where(jump, hist[0], d_est)
         self.d_est = d_est
         self.d_avg = d_avg
+
+    @classmethod
+    def from_scenario(cls, model: ArmModel, scenario) -> "SMCDE":
+        return cls(model, c=scenario.c, k=scenario.k, boundary=scenario.boundary,
+                   delta=scenario.delta, taylor_order=scenario.taylor_order,
+                   derivatives=scenario.derivatives, jump_threshold=scenario.jump_threshold)
 
     def describe(self) -> str:
         guard = "" if self.jump_threshold is None else f", jump guard {self.jump_threshold:g} N m"
@@ -447,3 +609,7 @@ def design_surface(model: ArmModel, poles, c2: float = 0.8931) -> SlidingSurface
             f"{np.round([c1, c2, c3, c4], 4).tolist()}): no switching gain k > 0 can reach that "
             f"surface; choose slower poles or another c2") from None
     return surf
+
+
+for _cls in (SMC, SMCDE, SMCPE):
+    register_controller(_cls)

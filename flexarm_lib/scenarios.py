@@ -9,12 +9,15 @@ from functools import lru_cache
 import numpy as np
 
 from ._checks import finite_number, integer
-from .controllers import SMC, SMCDE
-from .disturbances import Disturbance, DisturbanceError, sine_disturbance, step_disturbance
+from .controllers import CONTROLLERS
+from .disturbances import Disturbance, disturbance_from_spec
 from .exceptions import FlexarmError
 from .models import arm_model, control_model
 from .parameters import DATA_DIR, load_parameters
 from .simulator import simulate
+
+__all__ = ["SCENARIO_FILE", "Scenario", "ScenarioError", "scenario_names", "get_scenario",
+           "run_scenario", "operating_points", "disturbance_from_spec"]
 
 SCENARIO_FILE = DATA_DIR / "scenarios.json"
 
@@ -32,29 +35,16 @@ class ScenarioError(FlexarmError):
     """A scenario setting outside its allowed range."""
 
 
-_NEEDS = {"sine": ("amplitude", "frequency_hz"), "step": ("amplitude",)}
+def _models(parameters: str, plant_modes: int):
+    """(plant, control model) of a parameter set, read from its file each time and built once
+    per parameter values: the runs that use them share them (the batch runner groups its cases
+    by them)."""
+    return _models_of(load_parameters(parameters), plant_modes)
 
 
-def disturbance_from_spec(spec) -> Disturbance:
-    """{"kind": "sine", "amplitude", "frequency_hz"} / {"kind": "step", "amplitude", "t_start"},
-    a list of those (summed), or None."""
-    if spec is None:
-        return Disturbance()
-    if isinstance(spec, list):
-        return sum((disturbance_from_spec(s) for s in spec), Disturbance())
-    if not isinstance(spec, dict):
-        raise DisturbanceError(f"a disturbance is a dict such as {{'kind': 'sine', 'amplitude': 0.5, "
-                               f"'frequency_hz': 4.15}}, got {spec!r}")
-    kind = spec.get("kind")
-    if kind not in _NEEDS:
-        raise DisturbanceError(f"unknown disturbance kind {kind!r}; use 'sine' or 'step'")
-    missing = [key for key in _NEEDS[kind] if key not in spec]
-    if missing:
-        raise DisturbanceError(f"a {kind} disturbance needs {', '.join(repr(m) for m in missing)} "
-                               f"(amplitude in N m, frequency_hz in Hz), got {spec!r}")
-    if kind == "sine":
-        return sine_disturbance(spec["amplitude"], spec["frequency_hz"], spec.get("phase", 0.0))
-    return step_disturbance(spec["amplitude"], spec.get("t_start", 0.0))
+@lru_cache(maxsize=16)
+def _models_of(params, plant_modes: int):
+    return arm_model(params, plant_modes), control_model(params)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -77,6 +67,8 @@ class Scenario:
     taylor_order: int
     window: tuple
     derivatives: str = "polynomial"
+    jump_threshold: float | None = None
+    torque_limit: float | None = None
 
     def __post_init__(self):
         num = lambda name, **kw: object.__setattr__(
@@ -87,6 +79,10 @@ class Scenario:
         num("delta", positive=True, unit="s")
         if self.boundary is not None:
             num("boundary", positive=True)
+        if self.jump_threshold is not None:
+            num("jump_threshold", positive=True, unit="N m")
+        if self.torque_limit is not None:
+            num("torque_limit", positive=True, unit="N m")
         object.__setattr__(self, "taylor_order", integer("taylor_order", self.taylor_order, 0, 3,
                                                          ScenarioError))
         object.__setattr__(self, "plant_modes", integer("plant_modes", self.plant_modes, 1, 50,
@@ -98,19 +94,16 @@ class Scenario:
         if not 0 <= t0 < t1:
             raise ScenarioError(f"window must satisfy 0 <= t0 < t1, got {self.window!r}")
         object.__setattr__(self, "window", (t0, t1))
-        if self.controller not in ("SMC", "SMCDE"):
-            raise ScenarioError(f"controller must be 'SMC' or 'SMCDE', got {self.controller!r}")
+        if self.controller not in CONTROLLERS:
+            raise ScenarioError(f"controller must be one of {', '.join(map(repr, CONTROLLERS))}, "
+                                f"got {self.controller!r}")
+        if self.derivatives not in ("polynomial", "backward"):
+            raise ScenarioError(f"derivatives must be 'polynomial' or 'backward', got {self.derivatives!r}")
 
     def build(self):
         """(plant, controller, x0, disturbance) ready for :func:`~flexarm_lib.simulator.simulate`."""
-        params = load_parameters(self.parameters)
-        plant = arm_model(params, self.plant_modes)
-        cm = control_model(params)
-        if self.controller == "SMC":
-            ctl = SMC(cm, c=self.c, k=self.k, boundary=self.boundary, delta=self.delta)
-        else:                                      # "SMCDE": __post_init__ allows no other
-            ctl = SMCDE(cm, c=self.c, k=self.k, boundary=self.boundary, delta=self.delta,
-                        taylor_order=self.taylor_order, derivatives=self.derivatives)
+        plant, cm = _models(self.parameters, self.plant_modes)
+        ctl = CONTROLLERS[self.controller].from_scenario(cm, self)
         x0 = np.zeros(plant.n_states)
         x0[0] = self.x0_q0
         return plant, ctl, x0, self.disturbance
@@ -138,7 +131,8 @@ def run_scenario(name: str, substeps: int = 10, **overrides):
     """Simulate a named experiment; returns a :class:`~flexarm_lib.simulator.SimulationResult`."""
     sc = get_scenario(name, **overrides)
     plant, ctl, x0, dist = sc.build()
-    return simulate(plant, ctl, sc.t_final, x0, dist, substeps=substeps)
+    return simulate(plant, ctl, sc.t_final, x0, dist, substeps=substeps,
+                    torque_limit=sc.torque_limit)
 
 
 def operating_points() -> dict[str, tuple[float, float]]:

@@ -73,17 +73,19 @@ def zoh(A: np.ndarray, B: np.ndarray, tau: float) -> tuple[np.ndarray, np.ndarra
     return E[:n, :n], E[:n, n]
 
 
-def sine_exosystem(A: np.ndarray, B: np.ndarray, omega: float, amplitude: float = 1.0) -> np.ndarray:
-    """The plant with a sinusoidal exosystem appended, state [x; z1; z2].
+def augmented(A: np.ndarray, B: np.ndarray, dist: Disturbance) -> np.ndarray:
+    """The plant with the disturbance's exosystem appended, state [x; z]:
 
-    z1 = sin(omega t + .), z2 = cos(omega t + .) obey z1' = omega z2, z2' = -omega z1, and drive
-    the plant through its input column as d = amplitude z1: x' = A x + B amplitude z1. Its matrix
-    exponential integrates a sinusoidal disturbance exactly.
+        [x; z]' = [[A, B h], [0, G]] [x; z],
+
+    with G, h the generator and output row of ``dist`` (:meth:`Disturbance.generator`). Its
+    matrix exponential integrates the disturbance's parts exactly.
     """
-    n = A.shape[0]
-    M = np.zeros((n + 2, n + 2))
-    M[:n, :n], M[:n, n] = A, B[:, 0] * amplitude
-    M[n, n + 1], M[n + 1, n] = omega, -omega
+    n, ne = A.shape[0], dist.n_states
+    M = np.zeros((n + ne, n + ne))
+    M[:n, :n] = A
+    M[:n, n:] = np.outer(B[:, 0], dist.output())
+    M[n:, n:] = dist.generator()
     return M
 
 
@@ -104,32 +106,29 @@ def disturbance_response(disc: Discretisation, dist: Disturbance, n_periods: int
     """W[k, j] = integral_0^{j h} e^{A(j h - s)} B d(k delta + s) ds, shape (N, substeps + 1, n).
 
     The open-loop part of the state update; it does not depend on the controller, so it is
-    computed for all periods at once.
+    computed for all periods at once. The parts with an exosystem are exact: W[k, j] =
+    P_j z(T_k) with P_j the plant rows of e^{M j h} (M of :func:`augmented`) and z(T_k) in
+    closed form; a step inside a period adds P(j h - tau) from the instant it falls at
+    (:meth:`Disturbance.step_events`). Functions of time by Gauss-Legendre quadrature.
     """
     A, B, delta, m = disc.A, disc.B, disc.delta, disc.substeps
     n, h = A.shape[0], disc.h
     W = np.zeros((n_periods, m + 1, n))
     T = np.arange(n_periods) * delta
-    for a, w, ph in dist.sines:
-        Eh = scipy.linalg.expm(sine_exosystem(A, B, w) * h)
-        E = np.eye(n + 2)
-        Pc, Ps = np.zeros((m + 1, n)), np.zeros((m + 1, n))
+    if dist.parts:
+        M = augmented(A, B, dist)
+        Eh = scipy.linalg.expm(M * h)
+        E = np.eye(M.shape[0])
+        P = np.zeros((m + 1, n, dist.n_states))
         for j in range(1, m + 1):
             E = Eh @ E
-            Pc[j], Ps[j] = E[:n, n], E[:n, n + 1]     # z(0) = [1, 0]: cos;  [0, 1]: sin
-        theta = w * T + ph
-        trig = np.stack([np.sin(theta), np.cos(theta)], axis=1)                # (N, 2)
-        W += (a * trig @ np.stack([Pc.reshape(-1), Ps.reshape(-1)])).reshape(n_periods, m + 1, n)
-    for a, t0 in dist.steps:
-        k0 = int(math.floor(t0 / delta))
-        # periods that start at or after the step see a constant input
-        full = T >= t0
-        W[full] += a * disc.gamma[None]
-        if 0 <= k0 < n_periods and not full[k0]:
-            for j in range(1, m + 1):
-                span = T[k0] + j * h - t0
-                if span > 0:
-                    W[k0, j] += a * zoh(A, B, span)[1]
+            P[j] = E[:n, n:]
+        W += np.einsum("jab,kb->kja", P, dist.state(T))
+        for k, tau, col in dist.step_events(delta, n_periods):
+            if tau > 0:
+                for j in range(1, m + 1):
+                    if j * h > tau:
+                        W[k, j] += scipy.linalg.expm(M * (j * h - tau))[:n, n + col]
     if dist.functions:
         ph_h = disc.phi[1]
         tau = 0.5 * h * (_GL_NODES + 1.0)
@@ -309,7 +308,7 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
         d_est=hold(DE), s=x_fine[:, :4] @ c, t_k=t_k, x_k=X, u_k=U, s_k=S, d_est_k=DE,
         d_avg_k=DA, d_k=dist(t_k), delta=delta, controller=controller.describe(),
         disturbance=dist.describe(), length=plant.params.length,
-        max_frequency=max((w for _, w, _ in dist.sines), default=0.0) if not dist.functions else math.nan)
+        max_frequency=dist.max_frequency)
 
 
 def _record(controller, k, U, S, DE, DA, u):

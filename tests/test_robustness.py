@@ -184,7 +184,7 @@ def test_a_run_too_large_is_refused_before_it_allocates():
 def test_a_sweep_too_large_is_refused_before_it_allocates():
     grid = np.logspace(-4, -2, 10_000)
     t = time.perf_counter()
-    with pytest.raises(fl.SizeError, match="fewer deltas or frequencies"):
+    with pytest.raises(fl.SizeError, match="fewer values per axis"):
         fl.sweep("fig5", grid, np.linspace(1, 40, 10_000), t_final=0.5, window=(0.25, 0.5))
     assert time.perf_counter() - t < 2.0
 
