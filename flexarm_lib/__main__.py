@@ -1,4 +1,4 @@
-"""Command line: ``python -m flexarm_lib {calibrate,reproduce} ...``."""
+"""Command line: ``python -m flexarm_lib {calibrate,reproduce,run} ...``."""
 from __future__ import annotations
 
 import argparse
@@ -95,7 +95,7 @@ def _reproduce(args) -> int:
     for name in scenario_names():
         sc = get_scenario(name)
         result = run_scenario(name)
-        panels = ("tip", "u") if sc.controller == "SMC" else ("tip", "u", "d_est", "error")
+        panels = ("tip", "u", "d_est", "error") if result.d_est_k.any() else ("tip", "u")
         fig, _ = plot_run(result, panels=panels, title=f"{sc.title}\n{result.controller}")
         fig.savefig(out / f"{name}.png", dpi=110)
         plt.close(fig)
@@ -113,7 +113,68 @@ def _reproduce(args) -> int:
     return 0
 
 
+def _settings(pairs) -> dict:
+    """--set key=value pairs as scenario settings (numbers, None, or text)."""
+    out = {}
+    for pair in pairs or []:
+        key, sep, text = pair.partition("=")
+        if not sep or not key:
+            raise CommandError(f"--set {pair!r}: write key=value, e.g. --set delta=0.002")
+        try:
+            out[key] = json.loads(text)
+        except json.JSONDecodeError:
+            out[key] = None if text == "None" else text
+    return out
+
+
+def _run(args) -> int:
+    from .scenarios import get_scenario, run_scenario
+
+    settings = _settings(args.set)
+    if args.controller:
+        settings["controller"] = args.controller
+    if args.disturbance:
+        settings["disturbance"] = json.loads(args.disturbance)
+    try:
+        sc = get_scenario(args.scenario, **settings)
+    except KeyError as exc:
+        raise CommandError(str(exc).strip('"')) from None
+    except TypeError as exc:
+        raise CommandError(str(exc)) from None
+    result = run_scenario(args.scenario, **settings)
+    window = sc.window if sc.window[0] < sc.t_final else (0.0, sc.t_final)
+    m = result.metrics(window=window)
+    print(f"{args.scenario} | {result.controller} | d = {result.disturbance} | "
+          f"metrics over {window[0]:g}-{min(window[1], sc.t_final):g} s")
+    for key in ("vibration_rms", "tip_rms", "est_error_rms", "u_rms", "chattering"):
+        print(f"  {key:15s} {m[key]:.6g}")
+    return 0
+
+
+def _import_plugins(argv) -> None:
+    """Import the modules named by --import before the parser is built, so that the
+    controllers and disturbance kinds they register are choices of the command line."""
+    import importlib
+    for i, arg in enumerate(argv):
+        name = argv[i + 1] if arg == "--import" and i + 1 < len(argv) else \
+            (arg.split("=", 1)[1] if arg.startswith("--import=") else None)
+        if name:
+            try:
+                importlib.import_module(name)
+            except ImportError as exc:
+                raise CommandError(f"--import {name}: {exc}") from None
+
+
 def main(argv=None) -> int:
+    from .controllers import CONTROLLERS
+    from .disturbances import DISTURBANCE_KINDS
+
+    argv = sys.argv[1:] if argv is None else list(argv)
+    try:
+        _import_plugins(argv)
+    except CommandError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     parser = argparse.ArgumentParser(prog="python -m flexarm_lib")
     sub = parser.add_subparsers(dest="command", required=True)
     cal = sub.add_parser("calibrate", help="write the hub-inertia-calibrated parameter set")
@@ -128,9 +189,24 @@ def main(argv=None) -> int:
     rep = sub.add_parser("reproduce", help="figures (PNG) and a metrics table (CSV) of Figs 3-6")
     rep.add_argument("--out", default="out/reproduce", help="output folder (created)")
     rep.set_defaults(func=_reproduce)
+    run = sub.add_parser("run", help="one scenario with any setting changed; prints its metrics")
+    run.add_argument("scenario", help="fig3, fig4, fig5 or fig6")
+    run.add_argument("--controller", choices=list(CONTROLLERS),
+                     help="a registered controller (add yours with --import)")
+    run.add_argument("--disturbance", default=None,
+                     help="JSON, e.g. '{\"kind\": \"step\", \"amplitude\": 0.3, \"t_start\": 1}'; "
+                          f"kinds: {', '.join(DISTURBANCE_KINDS)}")
+    run.add_argument("--set", action="append", metavar="KEY=VALUE",
+                     help="any scenario setting, e.g. --set delta=0.002 --set taylor_order=2")
+    run.add_argument("--import", dest="plugins", action="append", metavar="MODULE",
+                     help="a module to import first, which registers controllers or disturbances")
+    run.set_defaults(func=_run)
     args = parser.parse_args(argv)
     try:
         return args.func(args)
+    except json.JSONDecodeError as exc:
+        print(f"error: --disturbance is not JSON: {exc}", file=sys.stderr)
+        return 2
     except (FlexarmError, CommandError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -280,10 +280,12 @@ def _axis_values(name, values):
             if isinstance(v, bool) or not isinstance(v, numbers.Real) or not lo <= float(v) <= hi:
                 raise SweepError(f"{name} values must lie in [{lo:g}, {hi:g}] {unit}, got {v!r}")
         arr = [float(v) for v in arr]
-    out = np.empty(len(arr), dtype=object)
-    out[:] = arr
+    if all(isinstance(v, numbers.Integral) and not isinstance(v, bool) for v in arr):
+        return np.array(arr, dtype=int)
     if all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in arr):
         return np.array(arr, dtype=float)
+    out = np.empty(len(arr), dtype=object)
+    out[:] = arr
     return out
 
 
@@ -422,7 +424,7 @@ def _shared_settings(base: Scenario, axes: dict) -> dict:
     out = {f.name: getattr(base, f.name) for f in dataclasses.fields(Scenario)
            if f.name not in axes and f.name not in ("name", "title")}
     if len(base.disturbance.parts) == 1 and "amplitude" not in axes and "disturbance" not in axes:
-        out["amplitude"] = base.disturbance.parts[0].amplitude
+        out["amplitude"] = getattr(base.disturbance.parts[0], "amplitude", None)
     return out
 
 

@@ -220,7 +220,9 @@ def register_controller(cls: type) -> type:
 
 
 def _numeric(v) -> bool:
-    return isinstance(v, (int, float, np.floating, np.integer)) and not isinstance(v, bool)
+    """A float setting, which may differ between the cases of a batch (an int, such as a
+    Taylor order, is structure: it must not)."""
+    return isinstance(v, (float, np.floating))
 
 
 def _same(a, b) -> bool:
@@ -250,7 +252,7 @@ def _stack(name: str, values: list):
 
 def _structure(value):
     """What of an attribute fixes the structure of a batch (a number does not; None does)."""
-    if value is None or isinstance(value, (bool, int, str)):
+    if value is None or isinstance(value, (bool, int, np.integer, str)):
         return value
     if _numeric(value) or isinstance(value, (tuple, list, np.ndarray, SlidingSurface)):
         return "number"
@@ -296,7 +298,6 @@ class SMC:
         self.delta = _finite("delta", delta, positive=True)
         self.g = float(self.surface.input_gain(model))
         self._c = self.surface.c
-        self._inv_g_delta = 1.0 / (self.g * self.delta)
         self._K = tuple(float(v) for v in self.surface.equivalent_control_gains(model))
         self.reset()
 
@@ -479,7 +480,7 @@ class SMCDE(SMC):
 
     def _estimate(self, x, s: float, u_eq: float) -> None:
         # (13), written with the torque held over the last period
-        d_avg = (s - self.s) * self._inv_g_delta - self.u + 0.5 * (u_eq + self.u_eq)
+        d_avg = (s - self.s) / (self.g * self.delta) - self.u + 0.5 * (u_eq + self.u_eq)
         hist = self.history
         hist.insert(0, d_avg)
         if len(hist) > self.taylor_order + 1:

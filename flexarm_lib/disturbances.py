@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Callable
+from typing import Callable, Protocol, runtime_checkable
 
 import numpy as np
 import scipy.linalg
@@ -28,7 +28,7 @@ import scipy.linalg
 from ._checks import finite_number
 from .exceptions import FlexarmError
 
-__all__ = ["DisturbanceError", "Constant", "Step", "Sine", "Disturbance", "DISTURBANCE_KINDS",
+__all__ = ["DisturbanceError", "DisturbancePart", "Constant", "Step", "Sine", "Disturbance", "DISTURBANCE_KINDS",
            "register_disturbance", "disturbance_from_spec", "evaluate_function",
            "sine_disturbance", "step_disturbance", "constant_disturbance", "as_disturbance",
            "period_integrals"]
@@ -45,6 +45,24 @@ def _num(name, value, nonnegative=False):
 # --------------------------------------------------------------------------------------------
 # parts: each one an exosystem z' = G z, d = h . z with a closed-form state
 # --------------------------------------------------------------------------------------------
+@runtime_checkable
+class DisturbancePart(Protocol):
+    """What a part of a :class:`Disturbance` supplies (Constant, Step and Sine implement it;
+    README "Extending" adds a ramp): the exosystem z' = G z, d = h . z, its state in closed
+    form, and the time its state jumps (None, or t0 for a step: z jumps by 1 there)."""
+
+    n_states: int
+    t_jump: float | None
+
+    def generator(self) -> np.ndarray: ...
+
+    def output(self) -> np.ndarray: ...
+
+    def state(self, t) -> np.ndarray: ...
+
+    def describe(self) -> str: ...
+
+
 @dataclasses.dataclass(frozen=True)
 class Constant:
     """d = amplitude [N m] for all t: z' = 0, z(0) = 1, d = amplitude z."""
@@ -62,6 +80,10 @@ class Constant:
     def state(self, t) -> np.ndarray:
         """z(t), shape t.shape + (1,)."""
         return np.ones(np.shape(t) + (1,))
+
+    @property
+    def bound(self) -> float:
+        return abs(self.amplitude)
 
     def describe(self) -> str:
         return f"{self.amplitude:g}"
@@ -89,6 +111,10 @@ class Step:
     def state(self, t) -> np.ndarray:
         return (np.asarray(t, dtype=float) >= self.t_start).astype(float)[..., None]
 
+    @property
+    def bound(self) -> float:
+        return abs(self.amplitude)
+
     def describe(self) -> str:
         return f"{self.amplitude:g} H(t - {self.t_start:g})"
 
@@ -113,6 +139,10 @@ class Sine:
     def state(self, t) -> np.ndarray:
         theta = self.omega * np.asarray(t, dtype=float) + self.phase
         return np.stack([np.sin(theta), np.cos(theta)], axis=-1)
+
+    @property
+    def bound(self) -> float:
+        return abs(self.amplitude)
 
     def describe(self) -> str:
         return f"{self.amplitude:g} sin(2 pi {self.omega / (2 * math.pi):g} t)"
@@ -220,8 +250,9 @@ class Disturbance:
 
     @property
     def bound(self) -> float:
-        """An upper bound of |d(t)| from the parts' amplitudes (functions excluded) [N m]."""
-        return sum(abs(p.amplitude) for p in self.parts)
+        """An upper bound of |d(t)| from the parts (functions excluded; inf for a part without
+        a ``bound``, such as a ramp) [N m]."""
+        return sum(getattr(p, "bound", math.inf) for p in self.parts)
 
     @property
     def max_frequency(self) -> float:
@@ -295,7 +326,7 @@ def as_disturbance(obj) -> Disturbance:
         return Disturbance()
     if isinstance(obj, Disturbance):
         return obj
-    if isinstance(obj, (Constant, Step, Sine)):
+    if isinstance(obj, (Constant, Step, Sine)) or (isinstance(obj, DisturbancePart) and not callable(obj)):
         return Disturbance(parts=(obj,))
     if callable(obj):
         return Disturbance(functions=(obj,))
@@ -328,11 +359,10 @@ register_disturbance("constant", constant_disturbance, ("amplitude",))
 
 def disturbance_from_spec(spec) -> Disturbance:
     """A Disturbance from ``{"kind": ..., <keys>}`` (a kind of :data:`DISTURBANCE_KINDS`), a
-    list of those (summed), a Disturbance (as is) or None (none)."""
-    if spec is None:
-        return Disturbance()
-    if isinstance(spec, Disturbance):
-        return spec
+    list of those (summed), or anything :func:`as_disturbance` takes (None, a Disturbance, a
+    part, a function of time)."""
+    if spec is None or isinstance(spec, (Disturbance, Constant, Step, Sine)) or callable(spec):
+        return as_disturbance(spec)
     if isinstance(spec, (list, tuple)):
         return sum((disturbance_from_spec(s) for s in spec), Disturbance())
     if not isinstance(spec, dict):

@@ -99,10 +99,13 @@ def plot_flexible_response(models: dict[str, ArmModel], omega=None, output: str 
 
 
 def plot_run(result, axes=None, panels=("tip", "u", "d_est", "error"), t_max=None,
-             title: str | None = None, tip_scale: float = 1e3):
+             title: str | None = None, tip_scale: float = 1e3, elastic: bool = True):
     """The paper's panels for one run: (a) tip displacement [mm], (b) control torque,
     (c) disturbance and its estimate, (d) estimation error d - d_est. Returns (fig, lines)
-    with lines a dict panel -> list of Line2D (for in-place updates)."""
+    with lines a dict panel -> list of Line2D (for in-place updates: the explorer of notebook
+    05 draws its panels with this function once and then only moves the lines).
+
+    ``elastic`` adds the elastic part of the tip deflection to the tip panel."""
     if axes is None:
         fig, axes = plt.subplots(len(panels), 1, figsize=(7, 1.9 * len(panels) + 0.6),
                                  sharex=True, layout="constrained")
@@ -112,11 +115,12 @@ def plot_run(result, axes=None, panels=("tip", "u", "d_est", "error"), t_max=Non
     lines = {}
     for ax, panel in zip(axes, panels):
         if panel == "tip":
-            lines[panel] = ax.plot(t, result.tip * tip_scale, lw=1.0, label="tip $y_t$")
-            lines[panel] += ax.plot(t, result.vibration * tip_scale, lw=0.8, color="C3",
-                                    alpha=0.8, label=r"elastic part $\sum\phi_i(l)q_i$")
+            lines[panel] = ax.plot(t, result.tip * tip_scale, lw=1.0, color="C0", label="tip $y_t$")
+            if elastic:
+                lines[panel] += ax.plot(t, result.vibration * tip_scale, lw=0.8, color="C3",
+                                        alpha=0.8, label=r"elastic part $\sum\phi_i(l)q_i$")
+                ax.legend(loc="upper right", fontsize=7)
             ax.set_ylabel("tip [mm]")
-            ax.legend(loc="upper right", fontsize=7)
         elif panel == "u":
             lines[panel] = ax.plot(t, result.u, lw=0.6, color="C1")
             ax.set_ylabel("torque u [N m]")
@@ -128,6 +132,8 @@ def plot_run(result, axes=None, panels=("tip", "u", "d_est", "error"), t_max=Non
         elif panel == "error":
             lines[panel] = ax.plot(t, result.d - result.d_est, lw=0.7, color="C4")
             ax.set_ylabel(r"$d - d_{est}$ [N m]")
+        else:
+            raise ValueError(f"unknown panel {panel!r}; use tip, u, d_est or error")
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t [s]")
     if t_max is not None:
@@ -192,3 +198,76 @@ def plot_error_law(amplitude: float, orders=(0, 1, 2), ax=None, x=None):
     ax.set_xlabel(r"$\omega\delta$ [rad]")
     ax.set_ylabel("RMS$(d - d_{est})$ / A")
     return ax, lines
+
+
+#: how each batch axis is labelled and scaled on a plot: name -> (label, scale)
+_AXIS_LABELS = {"delta": (r"$\delta$ [ms]", 1e3), "frequency_hz": ("f [Hz]", 1.0),
+                "amplitude": ("amplitude [N m]", 1.0), "t_start": ("step time [s]", 1.0),
+                "k": ("k [N m]", 1.0), "taylor_order": ("Taylor order n", 1.0),
+                "jump_threshold": ("jump guard [N m]", 1.0), "boundary": (r"layer $\Phi$", 1.0),
+                "torque_limit": ("torque limit [N m]", 1.0), "controller": ("controller", 1.0)}
+
+
+def _axis_ticks(name, values):
+    label, scale = _AXIS_LABELS.get(name, (name, 1.0))
+    none = {"jump_threshold": "none", "boundary": "sgn", "torque_limit": "none"}.get(name, "none")
+    ticks = [none if v is None else (f"{v * scale:.3g}" if isinstance(v, (int, float, np.number))
+                                     else str(v)) for v in values]
+    return label, scale, ticks
+
+
+def plot_batch(result, metric: str = "vibration_rms", ax=None, scale: float = 1.0,
+               label: str | None = None, annotate: bool | None = None, **kwargs):
+    """One metric of a :class:`~flexarm_lib.batch.BatchResult` over its free axes.
+
+    Two axes (delta, frequency_hz): :func:`plot_sweep_map`. Two other axes: a map with one cell
+    per case (log colour scale; diverged cases hatched), the values written in the cells when
+    there are few. One axis: a curve. Select down to one or two axes first with ``.sel()``.
+    """
+    names = list(result.axes)
+    if names == ["delta", "frequency_hz"]:
+        return plot_sweep_map(result, metric, ax=ax, scale=scale, label=label, **kwargs)
+    z = np.asarray(result[metric], dtype=float) * scale
+    if len(names) == 1:
+        ax = _axes(ax, (5, 3.2))
+        name = names[0]
+        values = result.axes[name]
+        axis_label, axis_scale, ticks = _axis_ticks(name, values)
+        numeric = values.dtype.kind in "fi"
+        x = values * axis_scale if numeric else np.arange(len(values))
+        ax.plot(x, z, marker="o", ms=4, **kwargs)
+        if not numeric:
+            ax.set_xticks(x, ticks)
+        elif name == "delta":
+            ax.set_xscale("log")
+        ax.set_xlabel(axis_label)
+        ax.set_ylabel(label or metric)
+        ax.grid(alpha=0.3)
+        return ax
+    if len(names) != 2:
+        raise ValueError(f"plot needs one or two free axes, this result has {names}: select the "
+                         f"others first, e.g. result.sel({names[0]}=...)")
+    from matplotlib.colors import LogNorm
+    ax = _axes(ax, (5.5, 3.6))
+    (yname, yvals), (xname, xvals) = result.axes.items()
+    ylabel, _, yticks = _axis_ticks(yname, yvals)
+    xlabel, _, xticks = _axis_ticks(xname, xvals)
+    masked = np.ma.masked_less_equal(np.ma.masked_invalid(z), 0)
+    positive = masked.compressed()
+    norm = LogNorm(vmin=positive.min(), vmax=positive.max()) if positive.size and \
+        positive.max() > positive.min() else None
+    mesh = ax.pcolormesh(np.arange(len(xvals)), np.arange(len(yvals)), masked, shading="nearest",
+                         norm=norm, cmap="viridis")
+    if result.diverged.any():
+        ax.contourf(np.arange(len(xvals)), np.arange(len(yvals)), result.diverged.astype(float),
+                    levels=[0.5, 1.5], colors="none", hatches=["xx"])
+    if annotate if annotate is not None else z.size <= 64:
+        for (i, j), v in np.ndenumerate(z):
+            if np.isfinite(v):
+                ax.text(j, i, f"{v:.3g}", ha="center", va="center", fontsize=7, color="w")
+    ax.set_xticks(np.arange(len(xvals)), xticks)
+    ax.set_yticks(np.arange(len(yvals)), yticks)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.figure.colorbar(mesh, ax=ax, label=label or metric)
+    return ax

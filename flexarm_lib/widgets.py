@@ -21,6 +21,8 @@ from .modes import hub_beam_modes
 from .parameters import ArmParameters
 from .metrics import validity_warnings
 from .scenarios import operating_points
+from .controllers import CONTROLLERS, SMCDE
+from .plots import plot_run
 
 
 #: what a notebook shows for an explorer before its kernel runs (no widget state is saved)
@@ -311,7 +313,9 @@ def explorer_run(delta_ms: float = 1.0, frequency_hz: float = 4.15, amplitude: f
         0 .. 3 (SMCDE only).
     boundary : float
         Boundary-layer width; 0 means the signum.
-    controller : {"SMC", "SMCDE"}
+    controller : str
+        A name of :data:`~flexarm_lib.controllers.CONTROLLERS` ("SMC", "SMCDE", "SMCPE", or one
+        you registered).
 
     Returns
     -------
@@ -365,7 +369,9 @@ def readable_unit(values, unit: str) -> tuple[str, float]:
 def explorer_title(values: dict) -> str:
     """The figure title, with the values as the sliders show them (3 significant digits)."""
     law = "sgn" if values["boundary"] == 0 else f"sat(s/{values['boundary']:.3g})"
-    est = f", Taylor order {int(values['taylor_order'])}" if values["controller"] == "SMCDE" else ""
+    cls = CONTROLLERS.get(values["controller"])
+    est = f", Taylor order {int(values['taylor_order'])}" if cls is not None and \
+        issubclass(cls, SMCDE) else ""
     from .scenarios import get_scenario
     k = get_scenario("fig5").k
     return (f"{values['controller']}: k = {k:g} N m, {law}, δ = {values['delta_ms']:.3g} ms{est}\n"
@@ -412,7 +418,7 @@ class DeltaFrequencyExplorer(Explorer):
             "boundary": W.FloatSlider(value=v["boundary"], min=0, max=0.5, step=0.005,
                                       description="Φ (0 = sgn)", readout_format=".3f",
                                       continuous_update=cu, style=style),
-            "controller": W.ToggleButtons(options=["SMC", "SMCDE"], value=v["controller"],
+            "controller": W.ToggleButtons(options=list(CONTROLLERS), value=v["controller"],
                                           description="", style={"button_width": "70px"}),
         }
         for name, w in self.controls.items():
@@ -439,17 +445,11 @@ class DeltaFrequencyExplorer(Explorer):
 
     def _make_artists(self, result):
         ax = self.axes
-        self.line_tip, = ax[0].plot([], [], lw=1.0, color="C0")
-        self.line_u, = ax[1].plot([], [], lw=0.7, color="C1")
-        self.line_d, = ax[2].plot([], [], lw=1.2, color="0.4", label="d")
-        self.line_de, = ax[2].plot([], [], lw=0.9, color="C2", ls="--", label=r"$d_{est}$")
-        self.line_err, = ax[3].plot([], [], lw=0.7, color="C4")
-        ax[0].set_ylabel("tip [mm]"); ax[1].set_ylabel("u [N m]")
-        ax[2].set_ylabel("d [N m]"); ax[3].set_ylabel(r"$d-d_{est}$ [N m]")
-        ax[3].set_xlabel("t [s]")
-        ax[2].legend(loc="upper right", fontsize=7)
-        for a in ax:
-            a.grid(alpha=0.3)
+        # the paper's panels, drawn by the same function as every static figure
+        _, lines = plot_run(result, axes=ax, elastic=False)
+        (self.line_tip,), (self.line_u,) = lines["tip"], lines["u"]
+        self.line_d, self.line_de = lines["d_est"]
+        (self.line_err,) = lines["error"]
         self.title = ax[0].set_title("", fontsize=9, y=1.0, pad=4)   # fixed: blitting draws it alone
 
     def _apply(self, result, metrics, values):

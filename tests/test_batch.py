@@ -1,0 +1,184 @@
+"""The batch runner equals single runs case by case, for every controller and disturbance kind;
+the exosystem parts integrate exactly; what cannot be batched is refused, never run as another."""
+import math
+
+import numpy as np
+import pytest
+
+import flexarm_lib as fl
+from flexarm_lib.disturbances import period_integrals
+
+T_FINAL, WINDOW = 1.2, (0.4, 1.2)
+
+
+def single_metrics(**settings):
+    """The metrics of one case from simulate() at the sample instants (substeps=1)."""
+    sc = fl.get_scenario("fig5", t_final=T_FINAL, window=WINDOW, **settings)
+    plant, ctl, x0, dist = sc.build()
+    r = fl.simulate(plant, ctl, sc.t_final, x0, dist, substeps=1, torque_limit=sc.torque_limit)
+    t0, t1 = sc.window
+    mk = (r.t_k >= t0) & (r.t_k < t1)
+    xk = r.x_k[:-1]
+    vib = (xk @ plant.C[0] - plant.params.length * xk[:, 0])[mk]
+    e = (r.d_k - r.d_est_k)[mk]
+    u = r.u_k[mk]
+    over = np.max(np.maximum(np.sign(r.d_k[mk]) * (r.d_est_k[mk] - r.d_k[mk]), 0.0))
+    return {"vibration_rms": np.sqrt(np.mean(vib**2)), "u_rms": np.sqrt(np.mean(u**2)),
+            "est_error_samples_rms": np.sqrt(np.mean(e**2)), "s_rms": np.sqrt(np.mean(r.s_k[mk] ** 2)),
+            "chattering": np.sum(np.abs(np.diff(u))) / (mk.sum() * sc.delta),
+            "vibration_peak": np.max(np.abs(vib)), "est_overshoot": over}
+
+
+def assert_case_equal(res, index, single):
+    for name, expected in single.items():
+        got = res[name][index]
+        assert got == pytest.approx(expected, rel=1e-9, abs=1e-12), name
+
+
+CASES = [
+    ("SMC", {}),
+    ("SMCDE", {"taylor_order": 0}),
+    ("SMCDE", {"taylor_order": 1}),
+    ("SMCDE", {"taylor_order": 2}),
+    ("SMCDE", {"taylor_order": 3}),
+    ("SMCDE", {"taylor_order": 2, "derivatives": "backward"}),
+    ("SMCDE", {"taylor_order": 3, "derivatives": "backward"}),
+    ("SMCDE", {"taylor_order": 2, "jump_threshold": 0.05}),
+    ("SMCDE", {"taylor_order": 1, "torque_limit": 0.6}),
+    ("SMCDE", {"taylor_order": 1, "boundary": None}),
+    ("SMCPE", {}),
+    ("SMCPE", {"torque_limit": 0.6}),
+]
+DISTURBANCES = {
+    "sine": {"kind": "sine", "amplitude": 0.5, "frequency_hz": 4.15},
+    "step inside a period": {"kind": "step", "amplitude": 0.3, "t_start": 0.60037},
+    "step on a sample": {"kind": "step", "amplitude": 0.3, "t_start": 0.6},
+    "constant": {"kind": "constant", "amplitude": -0.2},
+    "sum": [{"kind": "sine", "amplitude": 0.3, "frequency_hz": 10.0, "phase": 0.4},
+            {"kind": "step", "amplitude": 0.2, "t_start": 0.5003}],
+}
+
+
+@pytest.mark.parametrize("controller,settings", CASES, ids=[f"{c}-{s}" for c, s in CASES])
+@pytest.mark.parametrize("kind", list(DISTURBANCES))
+def test_batch_equals_single_runs(controller, settings, kind):
+    dist = DISTURBANCES[kind]
+    deltas = [0.7e-3, 2e-3]
+    res = fl.run_batch("fig5", {"delta": deltas}, controller=controller, disturbance=dist,
+                       t_final=T_FINAL, window=WINDOW, **settings)
+    assert not res.diverged.any()
+    for i, d in enumerate(deltas):
+        assert_case_equal(res, (i,), single_metrics(controller=controller, disturbance=dist,
+                                                    delta=d, **settings))
+
+
+def test_mixed_axes_equal_single_runs():
+    """Axes over structure (controller, order, guard) and numbers (k, step time) in one grid."""
+    step = {"kind": "step", "amplitude": 0.3, "t_start": 0.6}
+    grid = {"controller": ["SMC", "SMCDE", "SMCPE"], "taylor_order": [0, 2],
+            "jump_threshold": [None, 0.05], "t_start": [0.6, 0.60041], "k": [0.3, 0.45]}
+    res = fl.run_batch("fig5", grid, disturbance=step, t_final=T_FINAL, window=WINDOW)
+    assert res.shape == (3, 2, 2, 2, 2)
+    rng = np.random.default_rng(3)
+    for _ in range(8):
+        idx = tuple(int(rng.integers(n)) for n in res.shape)
+        point = {name: vals[i] for (name, vals), i in zip(res.axes.items(), idx)}
+        t_start = point.pop("t_start")
+        expected = single_metrics(disturbance={**step, "t_start": float(t_start)}, **point)
+        assert_case_equal(res, idx, expected)
+
+
+def test_continuous_error_is_exact_for_steps_and_sums():
+    """The window integral of (d - d_est)^2 from the exosystem equals a very fine single run."""
+    for dist in (DISTURBANCES["step inside a period"], DISTURBANCES["sum"]):
+        res = fl.run_batch("fig5", {"delta": [2e-3]}, disturbance=dist, t_final=T_FINAL, window=WINDOW)
+        r = fl.run_scenario("fig5", delta=2e-3, disturbance=dist, t_final=T_FINAL, substeps=800)
+        fine = r.metrics(window=WINDOW)["est_error_rms"]
+        assert res["est_error_rms"][0] == pytest.approx(fine, rel=2e-3)
+
+
+def test_sine_period_integrals_match_closed_form():
+    """Van Loan's integrals against the textbook integrals of sin and sin^2."""
+    w, a, tau = 7.3, 0.8, 0.13
+    part = fl.Sine(a, w)
+    I, M = period_integrals(part.generator(), part.output(), tau)
+    # z(0) = [sin p, cos p]: integral of a sin(p + w s) and of its square
+    for p in (0.0, 0.7, 2.0):
+        z = np.array([math.sin(p), math.cos(p)])
+        exact1 = a * (math.cos(p) - math.cos(p + w * tau)) / w
+        exact2 = a * a * (tau / 2 - (math.sin(2 * (p + w * tau)) - math.sin(2 * p)) / (4 * w))
+        assert part.output() @ I @ z == pytest.approx(exact1, rel=1e-12)
+        assert z @ M @ z == pytest.approx(exact2, rel=1e-12)
+
+
+def test_exosystem_state_solves_its_generator():
+    """z(t + tau) = e^{G tau} z(t) for each part (the closed-form state is the exosystem's)."""
+    import scipy.linalg
+    dist = fl.sine_disturbance(0.5, 3.0, 0.2) + fl.constant_disturbance(0.1)
+    G = dist.generator()
+    z1, z2 = dist.state(0.31), dist.state(0.31 + 0.05)
+    assert np.allclose(scipy.linalg.expm(G * 0.05) @ z1, z2, atol=1e-14)
+    assert dist(0.31) == pytest.approx(0.5 * math.sin(3.0 * 2 * math.pi * 0.31 + 0.2) + 0.1)
+
+
+def test_result_labels_sel_frame_and_plot():
+    res = fl.run_batch("fig5", {"taylor_order": [0, 1], "delta": [1e-3, 2e-3]},
+                       t_final=0.6, window=(0.3, 0.6))
+    sub = res.sel(taylor_order=1)
+    assert list(sub.axes) == ["delta"] and sub["u_rms"].shape == (2,)
+    assert sub["u_rms"][1] == res["u_rms"][1, 1]
+    frame = res.to_frame()
+    assert len(frame) == 4 and set(frame.dtype.names) >= {"taylor_order", "delta", "u_rms", "diverged"}
+    row = frame[(frame.taylor_order == 1) & (frame.delta == 2e-3)][0]
+    assert row.u_rms == res["u_rms"][1, 1]
+    assert res.controller == "SMCDE" and res.amplitude == 0.5
+    with pytest.raises(KeyError, match="not on the grid"):
+        res.sel(delta=5e-3)
+    ax = res.plot("est_error_rms")
+    assert ax.get_xlabel() and ax.get_ylabel()
+    ax1 = sub.plot("u_rms")
+    assert len(ax1.lines) >= 1
+
+
+def test_sweep_refuses_what_it_would_have_dropped():
+    """The old sweep silently swept a sine when given a step; now it says so."""
+    with pytest.raises(fl.SweepError, match="sine"):
+        fl.sweep("fig5", [1e-3], [4.15], disturbance={"kind": "step", "amplitude": 0.3})
+    with pytest.raises(fl.SweepError, match="frequency_hz"):
+        fl.run_batch("fig5", {"frequency_hz": [1.0]}, disturbance={"kind": "step", "amplitude": 0.3})
+    with pytest.raises(fl.SweepError, match="function of time"):
+        fl.run_batch("fig5", {"delta": [1e-3]}, disturbance=lambda t: 0.1 * t)
+    with pytest.raises(fl.SweepError, match="unknown axis"):
+        fl.run_batch("fig5", {"speed": [1.0]})
+    with pytest.raises(fl.ScenarioError if hasattr(fl, "ScenarioError") else fl.FlexarmError,
+                       match="taylor_order"):
+        fl.run_batch("fig5", {"taylor_order": [1, 9]})
+
+
+class Branchy(fl.SMC):
+    """A controller whose law branches on a float: it runs alone, not in a batch."""
+
+    name = "BRANCHY"
+
+    def _estimate(self, x, s, u_eq):
+        self.d_est = 0.1 if s > 0 else -0.1
+
+
+def test_a_law_that_cannot_run_on_arrays_is_refused_not_run_as_another():
+    fl.register_controller(Branchy)
+    try:
+        r = fl.run_scenario("fig5", controller="BRANCHY", t_final=0.2)
+        assert np.all(np.abs(r.d_est_k[1:]) == 0.1)
+        with pytest.raises(fl.SweepError, match="BRANCHY|Branchy"):
+            fl.run_batch("fig5", {"delta": [1e-3, 2e-3]}, controller="BRANCHY", t_final=0.2,
+                         window=(0.1, 0.2))
+    finally:
+        fl.CONTROLLERS.pop("BRANCHY")
+
+
+def test_stacked_controllers_must_share_their_structure():
+    cm = fl.control_model(fl.load_parameters())
+    with pytest.raises(fl.ControllerError, match="one class"):
+        fl.SMC.stacked([fl.SMC(cm), fl.SMCDE(cm)])
+    with pytest.raises(fl.ControllerError, match="taylor_order"):
+        fl.SMCDE.stacked([fl.SMCDE(cm, taylor_order=1), fl.SMCDE(cm, taylor_order=2)])
