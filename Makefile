@@ -13,7 +13,7 @@ export MPLBACKEND := Agg
 NBVAL_ARGS = -q --nbval --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg \
 	-p no:cacheprovider notebooks
 
-.PHONY: setup lab test unit nbval notebooks bench app clean lock test-oldest site slides handout test-binder
+.PHONY: setup lab test unit lint nbval notebooks bench app clean lock test-oldest site slides handout test-binder
 
 setup: $(STAMP)
 
@@ -67,13 +67,20 @@ test-binder:
 	PATH=$(CURDIR)/$(BINDER)/bin:$$PATH bash binder/postBuild
 	$(BINDER)/bin/python -m pytest $(NBVAL_ARGS)
 
-## Every test: library unit and property tests, then the notebooks against their stored outputs.
+## Every test: the lint (ruff, configured in pyproject.toml), the library's docstring examples
+## (doctests), library unit and property tests, then the notebooks against their stored outputs.
 test: $(STAMP)
+	$(BIN)/ruff check --quiet .
+	$(BIN)/python -m pytest -q --doctest-modules flexarm_lib
 	$(BIN)/python -m pytest tests -q
 	$(BIN)/python -m pytest $(NBVAL_ARGS)
 
 unit: $(STAMP)
+	$(BIN)/python -m pytest -q --doctest-modules flexarm_lib
 	$(BIN)/python -m pytest tests -q
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
 
 nbval: $(STAMP)
 	$(BIN)/python -m pytest $(NBVAL_ARGS)

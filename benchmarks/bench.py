@@ -60,7 +60,7 @@ def run_solve_ivp(plant, ctl, x0, dist, t_final):
     for k in range(N):
         u = ctl.step(x[:4])
         T = k * ctl.delta
-        sol = solve_ivp(lambda t, y: A @ y + b * (u + dist(t)), (T, T + ctl.delta), x,
+        sol = solve_ivp(lambda t, y, u=u: A @ y + b * (u + dist(t)), (T, T + ctl.delta), x,
                         method="RK45", rtol=1e-10, atol=1e-13)
         x = sol.y[:, -1]
         X.append(x)
@@ -133,7 +133,8 @@ def bench_sweep(full: bool):
                                 disturbance={"kind": "sine", "amplitude": 0.5, "frequency_hz": float(f)})
             r.metrics(window=(3.0, 5.0))
     t_single = (time.perf_counter() - t0) * (len(freqs) / len(sub))
-    label = "1024 single runs" if full else f"1024 single runs (measured {32 * len(sub)}, scaled x{len(freqs) // len(sub)})"
+    label = "1024 single runs" if full else \
+        f"1024 single runs (measured {32 * len(sub)}, scaled x{len(freqs) // len(sub)})"
     print("2. a 32 x 32 sweep of (delta 0.1-20 ms, frequency 0.5-40 Hz), Fig. 5 settings")
     print(f"   batch sweep                          {t_sweep:8.2f} s")
     print(f"   {label:37s}{t_single:8.2f} s   ratio {t_single / t_sweep:6.1f}x")

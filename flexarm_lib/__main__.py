@@ -11,6 +11,8 @@ from . import parameters
 from .exceptions import FlexarmError
 from .modes import calibrate_hub_inertia
 
+__all__ = ["main"]
+
 
 def _calibrate(args) -> int:
     base = parameters.load_parameters(args.source)
@@ -29,7 +31,8 @@ def _calibrate(args) -> int:
         "source": (f"calibrated: flexarm_lib.calibrate_hub_inertia(load_parameters('{base.name}')) "
                    f"solves the characteristic equation for I_h at lambda_1 = "
                    f"sqrt(omega_1 / sqrt(EI/(rho A l^4))); the value in {src.name} is "
-                   f"{base.hub_inertia} kg m^2. Regenerate with `python -m flexarm_lib calibrate --out data/{stem}_calibrated.json`.")}
+                   f"{base.hub_inertia} kg m^2. Regenerate with "
+                   f"`python -m flexarm_lib calibrate --out data/{stem}_calibrated.json`.")}
     if args.omega1 is not None:
         raw["parameters"]["omega1"]["value"] = target
         raw["parameters"]["omega1"]["source"] = "calibration target (python -m flexarm_lib calibrate --omega1)"

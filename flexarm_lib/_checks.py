@@ -8,6 +8,9 @@ import os
 
 from .exceptions import FlexarmError, SizeError
 
+__all__ = ["DEFAULT_MEMORY_LIMIT", "finite_number", "integer", "memory_limit",
+           "check_memory"]
+
 #: default memory budget of one run or sweep [bytes]; FLEXARM_MEMORY_LIMIT_GB overrides it
 DEFAULT_MEMORY_LIMIT = 1e9
 

@@ -14,6 +14,8 @@ import numpy as np
 
 from .models import ArmModel
 
+__all__ = ["arm_positions", "arm_animation_html"]
+
 
 def arm_positions(result, plant: ArmModel, times, n_points: int = 21, exaggerate: float = 1.0):
     """Planar coordinates [m] of points along the arm at the given times.

@@ -6,6 +6,8 @@ import dataclasses
 from .modes import calibrate_hub_inertia, hub_beam_modes
 from .parameters import ArmParameters
 
+__all__ = ["STEEL_DENSITY", "audit_table1"]
+
 #: Density of structural steel [kg/m^3], the assumption behind the mass-per-length check
 #: (the paper's E = 194.6 GPa is a steel modulus).
 STEEL_DENSITY = 7850.0

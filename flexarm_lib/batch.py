@@ -35,7 +35,7 @@ import scipy.linalg
 
 from ._checks import check_memory, finite_number
 from .controllers import DigitalController
-from .disturbances import Sine, Step, Constant, period_integrals
+from .disturbances import Constant, Sine, Step, period_integrals
 from .exceptions import FlexarmError
 from .progress import Progress
 from .scenarios import Scenario, get_scenario

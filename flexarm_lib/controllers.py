@@ -19,14 +19,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Protocol, runtime_checkable
 from math import comb, factorial
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 import scipy.linalg
 
-from .exceptions import FlexarmError
 from ._checks import finite_number, integer
+from .exceptions import FlexarmError
 from .models import ArmModel
 
 __all__ = ["ControllerError", "SlidingSurface", "DigitalController", "CONTROLLER_MEMBERS",
@@ -459,6 +459,16 @@ class SMCDE(SMC):
         at a step. When two successive averages differ by more than this [N m], the estimate
         falls back to order 0 (the latest average) until the history holds no such jump.
         None (default) is the paper's estimator.
+
+    Examples
+    --------
+    >>> import flexarm_lib as fl
+    >>> cm = fl.control_model(fl.load_parameters("table1_calibrated"))
+    >>> ctl = fl.SMCDE(cm, k=0.45, delta=1e-3, taylor_order=1, boundary=0.05)
+    >>> ctl.describe()
+    'SMCDE: k = 0.45 N m, sat(s/0.05), delta = 1 ms, Taylor order 1'
+    >>> ctl.step([0.1, 0.0, 0.0, 0.0])        # torque [N m] held over the first period
+    -0.45
     """
 
     name = "SMCDE"

@@ -21,6 +21,8 @@ from ._checks import finite_number
 from .controllers import extrapolation_weights
 from .exceptions import FlexarmError
 
+__all__ = ["estimation_error_law"]
+
 
 def estimation_error_law(amplitude, omega, delta, taylor_order: int = 1,
                          derivatives: str = "polynomial") -> dict[str, np.ndarray]:

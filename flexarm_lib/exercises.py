@@ -465,7 +465,8 @@ def check_error_law(f) -> Feedback:
     for A, w, d, n in _LAW_CASES:
         out, err = _call(f, (A, w, d, n))
         if err:
-            return Feedback(False, f"your function raised {err} for A = {A}, omega = {w:.4g}, delta = {d}, order {n}.", ex)
+            return Feedback(False, f"your function raised {err} for A = {A}, omega = {w:.4g}, "
+                                   f"delta = {d}, order {n}.", ex)
         if out is None:
             return _not_implemented(ex, "your function")
         got = _as_float(out)

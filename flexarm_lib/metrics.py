@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["rms", "settling_time", "total_variation", "compute_metrics",
+           "SMALL_DEFLECTION", "aliased", "beyond_small_deflection", "validity_warnings"]
+
 
 def _window_mask(t, window):
     if window is None:

@@ -16,6 +16,9 @@ import numpy as np
 from .modes import ModeSet, hub_beam_modes
 from .parameters import ArmParameters, ParameterError
 
+__all__ = ["ArmModel", "arm_model", "control_model", "participation",
+           "flexible_frequency_response"]
+
 
 @dataclasses.dataclass(frozen=True)
 class ArmModel:
@@ -123,6 +126,13 @@ def arm_model(params: ArmParameters, n_modes: int = 3, zeta=None) -> ArmModel:
     -------
     ArmModel
         Frequencies and shapes from :func:`~flexarm_lib.modes.hub_beam_modes`.
+
+    Examples
+    --------
+    >>> import flexarm_lib as fl
+    >>> plant = fl.arm_model(fl.load_parameters("table1_calibrated"), n_modes=3)
+    >>> plant.n_states, plant.state_names[:4]
+    (8, ['q0', 'q0_dot', 'q1', 'q1_dot'])
     """
     modes = hub_beam_modes(params, n_modes)
     if zeta is None:
@@ -145,6 +155,13 @@ def control_model(params: ArmParameters) -> ArmModel:
     ``params.zeta1``); phi_1'(0), phi_1(l) and I_t come from the hub-beam mode. For a set whose
     hub-beam omega_1 differs from the identified one (the printed Table 1), the two are not
     consistent; the calibrated set makes them agree.
+
+    Examples
+    --------
+    >>> import flexarm_lib as fl
+    >>> cm = fl.control_model(fl.load_parameters("table1_calibrated"))
+    >>> cm.n_states, round(cm.total_inertia, 4), round(float(cm.slope_at_hub[0]), 4)
+    (4, 0.0358, 1.9862)
     """
     modes = hub_beam_modes(params, 1)
     return _assemble(params, np.array([params.omega1]), np.array([params.zeta1]),

@@ -30,6 +30,11 @@ from scipy.optimize import brentq
 
 from .parameters import ArmParameters, ParameterError
 
+__all__ = ["MAX_MODES", "characteristic_function", "clamped_free_roots",
+           "pinned_free_roots", "characteristic_roots", "ModeSet", "hub_beam_modes",
+           "rayleigh_quotient", "fem_frequencies", "calibrate_hub_inertia",
+           "frequencies_vs_hub_inertia"]
+
 MAX_MODES = 50
 _QUAD_NODES, _QUAD_WEIGHTS = np.polynomial.legendre.leggauss(160)
 
@@ -261,6 +266,13 @@ def hub_beam_modes(params: ArmParameters, n_modes: int = 3) -> ModeSet:
     ModeSet
         Roots, frequencies [rad/s], phi_i'(0) > 0, phi_i(l), phi_i'(l) and the shape callables,
         normalised so that integral(rho A phi_i^2) + I_h phi_i'(0)^2 = I_t (see (2)).
+
+    Examples
+    --------
+    >>> import flexarm_lib as fl
+    >>> modes = fl.hub_beam_modes(fl.load_parameters("table1_calibrated"), n_modes=3)
+    >>> modes.omega.round(2)                  # [rad/s]: the first is the identified 26.06
+    array([ 26.06,  77.51, 205.83])
     """
     _check_n_modes(n_modes)
     if not isinstance(params, ArmParameters):

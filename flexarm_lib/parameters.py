@@ -13,8 +13,11 @@ import math
 from pathlib import Path
 from typing import Any
 
-from .exceptions import FlexarmError
 from ._checks import finite_number
+from .exceptions import FlexarmError
+
+__all__ = ["DATA_DIR", "FIELDS", "ParameterError", "PLAUSIBLE", "ArmParameters",
+           "available_parameter_sets", "load_parameters", "load_controller_settings"]
 
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
 
@@ -65,7 +68,8 @@ def _plausibility_message(field: str, value: float, where: str) -> str:
         if lo <= value * factor <= hi:
             msg += f"; was it given in {name}? {value:g} {name} = {value * factor:g} {unit}"
             break
-    return msg + ". For an unusual arm pass check_plausibility=False (or set \"check_plausibility\": false in the file)."
+    return msg + (". For an unusual arm pass check_plausibility=False "
+                  "(or set \"check_plausibility\": false in the file).")
 
 
 def _check_number(name: str, value: Any, where: str) -> float:
@@ -203,6 +207,13 @@ def load_parameters(name: str | Path = "table1") -> ArmParameters:
     ParameterError
         Naming the file and the field: missing file or field, unknown field, a value that is
         not a finite number, a wrong unit, or a value outside its range.
+
+    Examples
+    --------
+    >>> import flexarm_lib as fl
+    >>> p = fl.load_parameters("table1_calibrated")
+    >>> p.length, p.omega1                    # [m], [rad/s]
+    (0.5, 26.06)
     """
     raw, path = _read_json(name)
     block = raw.get("parameters")

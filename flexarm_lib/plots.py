@@ -2,13 +2,16 @@
 it made, so that widgets can update them in place."""
 from __future__ import annotations
 
-import numpy as np
 import matplotlib.pyplot as plt
+import numpy as np
 
-from .modes import (ModeSet, characteristic_function, clamped_free_roots,
-                    frequencies_vs_hub_inertia, pinned_free_roots)
 from .models import ArmModel, flexible_frequency_response
+from .modes import ModeSet, characteristic_function, clamped_free_roots, frequencies_vs_hub_inertia, pinned_free_roots
 from .parameters import ArmParameters
+
+__all__ = ["plot_characteristic", "plot_mode_shapes", "plot_frequency_vs_hub",
+           "plot_flexible_response", "plot_run", "plot_sweep_map", "plot_error_law",
+           "plot_batch"]
 
 
 def _axes(ax, figsize=(6, 3.5)):

@@ -128,7 +128,16 @@ def get_scenario(name: str, **overrides) -> Scenario:
 
 
 def run_scenario(name: str, substeps: int = 10, **overrides):
-    """Simulate a named experiment; returns a :class:`~flexarm_lib.simulator.SimulationResult`."""
+    """Simulate a named experiment; returns a :class:`~flexarm_lib.simulator.SimulationResult`.
+
+    Examples
+    --------
+    >>> import flexarm_lib as fl
+    >>> r = fl.run_scenario("fig5")                # Fig. 5: SMCDE against 0.5 sin(2 pi 4.15 t) N m
+    >>> m = r.metrics(window=(3.0, 5.0))
+    >>> round(1e3 * m["vibration_rms"], 3), round(m["est_error_rms"], 4)    # [mm], [N m]
+    (1.108, 0.0027)
+    """
     sc = get_scenario(name, **overrides)
     plant, ctl, x0, dist = sc.build()
     return simulate(plant, ctl, sc.t_final, x0, dist, substeps=substeps,

@@ -29,6 +29,9 @@ import scipy.linalg
 from .exceptions import FlexarmError
 from .models import ArmModel
 
+__all__ = ["SensorError", "SensorSpec", "SensorChain", "modal_rms",
+           "simulate_with_sensors"]
+
 
 class SensorError(FlexarmError):
     """A sensor setting outside its allowed range."""
@@ -68,7 +71,8 @@ class SensorSpec:
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise SensorError(f"{name} must be finite and >= 0, got {v!r}")
-        if self.filter_cutoff_hz is not None and not (math.isfinite(self.filter_cutoff_hz) and self.filter_cutoff_hz > 0):
+        cutoff = self.filter_cutoff_hz
+        if cutoff is not None and not (math.isfinite(cutoff) and cutoff > 0):
             raise SensorError(f"filter_cutoff_hz must be > 0 Hz or None, got {self.filter_cutoff_hz!r}")
 
 

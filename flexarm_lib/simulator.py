@@ -29,10 +29,13 @@ import scipy.linalg
 import scipy.signal
 
 from ._checks import check_memory, finite_number, integer
-from .exceptions import FlexarmError
-from .disturbances import Disturbance, as_disturbance, evaluate_function
 from .controllers import CONTROLLER_MEMBERS, DigitalController
+from .disturbances import Disturbance, as_disturbance, evaluate_function
+from .exceptions import FlexarmError
 from .models import ArmModel
+
+__all__ = ["DIVERGENCE_LIMIT", "SimulationError", "Discretisation", "zoh", "augmented",
+           "discretise", "disturbance_response", "SimulationResult", "simulate"]
 
 DIVERGENCE_LIMIT = 1e4          # |state| beyond this (rad, m, modal units) is a divergence
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(4)
@@ -272,6 +275,19 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
     ------
     SimulationError
         For bad input, or when the run diverges.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import flexarm_lib as fl
+    >>> params = fl.load_parameters("table1_calibrated")
+    >>> plant, cm = fl.arm_model(params, 3), fl.control_model(params)
+    >>> x0 = np.zeros(plant.n_states); x0[0] = 0.1          # 0.1 rad from the target
+    >>> r = fl.simulate(plant, fl.SMCDE(cm, boundary=0.05), 2.0, x0, fl.sine_disturbance(0.5, 4.15))
+    >>> r.t_k.size, r.controller
+    (2000, 'SMCDE: k = 0.45 N m, sat(s/0.05), delta = 1 ms, Taylor order 1')
+    >>> bool(r.metrics(window=(1.0, 2.0))["est_error_rms"] < 0.01)   # [N m], of a 0.5 N m sine
+    True
     """
     t_final, delta, N, x0 = _check_inputs(plant, controller, t_final, x0, substeps)
     if torque_limit is not None:

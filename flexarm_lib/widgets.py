@@ -17,12 +17,17 @@ import ipywidgets as W
 import matplotlib.pyplot as plt
 import numpy as np
 
+from .controllers import CONTROLLERS, SMCDE
+from .metrics import validity_warnings
 from .modes import hub_beam_modes
 from .parameters import ArmParameters
-from .metrics import validity_warnings
-from .scenarios import operating_points
-from .controllers import CONTROLLERS, SMCDE
 from .plots import plot_run
+from .scenarios import operating_points
+
+__all__ = ["NOT_RUNNING", "ExplorerWidget", "Explorer", "hub_inertia_view",
+           "HubInertiaExplorer", "EXPLORER_DEFAULTS", "EXPLORER_T_FINAL",
+           "EXPLORER_WINDOW", "slider_value", "explorer_run", "nice_limit",
+           "readable_unit", "explorer_title", "metrics_html", "DeltaFrequencyExplorer"]
 
 
 #: what a notebook shows for an explorer before its kernel runs (no widget state is saved)

@@ -11,7 +11,7 @@ settings.register_profile("ci", derandomize=True, print_blob=True)
 settings.register_profile("explore", derandomize=False, max_examples=300)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
-import flexarm_lib as fl
+import flexarm_lib as fl  # noqa: E402 (after the hypothesis profile is loaded)
 
 
 @pytest.fixture(scope="session")

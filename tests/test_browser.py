@@ -278,7 +278,9 @@ def _scroll_through(page):
         page.wait_for_timeout(120)
         if at_end:
             break
-    page.evaluate("() => { const n = document.querySelector('.jp-NotebookPanel:not(.lm-mod-hidden) .jp-WindowedPanel-outer'); if (n) n.scrollTop = 0; }")
+    page.evaluate("() => { const n = document.querySelector("
+                  "'.jp-NotebookPanel:not(.lm-mod-hidden) .jp-WindowedPanel-outer'); "
+                  "if (n) n.scrollTop = 0; }")
     return "\n".join(texts)
 
 

@@ -5,7 +5,8 @@ import math
 import control as ct
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import flexarm_lib as fl
 

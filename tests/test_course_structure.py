@@ -115,3 +115,21 @@ def test_no_file_points_to_shared():
     if out.returncode not in (0, 1):
         pytest.skip("not a git checkout")
     assert out.stdout.split() == []
+
+
+def test_every_module_declares_its_public_names():
+    """__all__ in each module lists exactly the public functions, classes and constants it defines."""
+    import ast
+    import importlib
+    lib = Path(__file__).resolve().parents[1] / "flexarm_lib"
+    for path in sorted(lib.glob("*.py")):
+        if path.name == "__init__.py":
+            continue
+        tree = ast.parse(path.read_text())
+        defined = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))
+                   and not n.name.startswith("_")}
+        module = importlib.import_module(f"flexarm_lib.{path.stem}")
+        assert hasattr(module, "__all__"), path.name
+        assert all(hasattr(module, n) for n in module.__all__), path.name
+        if path.stem != "__main__":
+            assert defined <= set(module.__all__), (path.name, defined - set(module.__all__))

@@ -1,5 +1,4 @@
 """Figures show what they claim to show."""
-import numpy as np
 
 import flexarm_lib as fl
 from flexarm_lib import plots

@@ -158,8 +158,8 @@ def test_handout_pdfs(built, tmp_path):
     subprocess.run(["pdftoppm", "-png", "-r", "40", "-f", "1", "-l", "1", str(first), str(tmp_path / "p")],
                    check=True)
     png = next(tmp_path.glob("p*.png"))
-    from PIL import Image
     import numpy as np
+    from PIL import Image
     pixels = np.asarray(Image.open(png).convert("L"))
     assert pixels.shape[0] > pixels.shape[1] > 200          # an A4 page, portrait
     assert (pixels < 128).mean() > 0.01, "the first page is blank"

@@ -55,7 +55,7 @@ def test_this_environment_is_the_locked_one_or_says_why():
     """In `make setup`'s environment the installed versions are the locked ones (a fresh clone,
     CI and a class launch get the same outputs); in another environment this is skipped."""
     pins = {Requirement(l).name.lower(): Requirement(l).specifier for l in _lines("requirements.lock")}
-    from importlib.metadata import version, PackageNotFoundError
+    from importlib.metadata import version
     if Path(sys.prefix).name != ".venv":
         pytest.skip(f"not the course environment .venv ({sys.prefix}); make test-oldest is another")
     for name in ("numpy", "scipy", "control", "matplotlib", "ipywidgets", "jupyterlab", "nbval"):

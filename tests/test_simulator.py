@@ -38,13 +38,13 @@ def reference_run(plant, controller, t_final, x0, dist, substeps):
         seg_fine = []
         for a, b in zip(edges[:-1], edges[1:]):
             te = t_eval[(t_eval >= a) & (t_eval < b)]
-            sol = solve_ivp(lambda t, y: plant.A @ y + plant.B[:, 0] * (u + dist(t)), (a, b), x,
+            sol = solve_ivp(lambda t, y, u=u: plant.A @ y + plant.B[:, 0] * (u + dist(t)), (a, b), x,
                             method="DOP853", rtol=1e-12, atol=1e-14, t_eval=te if te.size else None,
                             dense_output=False)
             if te.size:
                 seg_fine.append(sol.y.T[: te.size] if sol.t.size == te.size else sol.y.T)
             x = sol.y[:, -1] if not te.size or sol.t[-1] == b else solve_ivp(
-                lambda t, y: plant.A @ y + plant.B[:, 0] * (u + dist(t)), (sol.t[-1], b), sol.y[:, -1],
+                lambda t, y, u=u: plant.A @ y + plant.B[:, 0] * (u + dist(t)), (sol.t[-1], b), sol.y[:, -1],
                 method="DOP853", rtol=1e-12, atol=1e-14).y[:, -1]
         fine.append(np.vstack(seg_fine))
         xs.append(x.copy())

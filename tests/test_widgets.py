@@ -33,7 +33,7 @@ def test_failing_callback_is_shown_and_explorer_survives(printed):
     assert ex.error is None and ex.message.value == ""
 
 
-from flexarm_lib.widgets import DeltaFrequencyExplorer, explorer_run, metrics_html
+from flexarm_lib.widgets import DeltaFrequencyExplorer, explorer_run, metrics_html  # noqa: E402
 
 
 def test_explorer_run_validates():
@@ -179,6 +179,7 @@ def test_explorer_says_when_the_disturbance_is_aliased():
 
 def _pixels(png):
     import io
+
     from PIL import Image
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=int)
 
