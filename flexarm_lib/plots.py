@@ -220,12 +220,14 @@ def _axis_ticks(name, values):
 
 
 def plot_batch(result, metric: str = "vibration_rms", ax=None, scale: float = 1.0,
-               label: str | None = None, annotate: bool | None = None, **kwargs):
+               label: str | None = None, annotate: bool | None = None, log: bool = True,
+               vmin: float | None = None, vmax: float | None = None, fmt: str = ".3g", **kwargs):
     """One metric of a :class:`~flexarm_lib.batch.BatchResult` over its free axes.
 
     Two axes (delta, frequency_hz): :func:`plot_sweep_map`. Two other axes: a map with one cell
     per case (log colour scale; diverged cases hatched), the values written in the cells when
-    there are few. One axis: a curve. Select down to one or two axes first with ``.sel()``.
+    there are few (format ``fmt``). One axis: a curve. Select down to one or two axes first with
+    ``.sel()``. ``log=False`` uses a linear colour scale from ``vmin`` to ``vmax``.
     """
     names = list(result.axes)
     if names == ["delta", "frequency_hz"]:
@@ -255,19 +257,26 @@ def plot_batch(result, metric: str = "vibration_rms", ax=None, scale: float = 1.
     (yname, yvals), (xname, xvals) = result.axes.items()
     ylabel, _, yticks = _axis_ticks(yname, yvals)
     xlabel, _, xticks = _axis_ticks(xname, xvals)
-    masked = np.ma.masked_less_equal(np.ma.masked_invalid(z), 0)
-    positive = masked.compressed()
-    norm = LogNorm(vmin=positive.min(), vmax=positive.max()) if positive.size and \
-        positive.max() > positive.min() else None
-    mesh = ax.pcolormesh(np.arange(len(xvals)), np.arange(len(yvals)), masked, shading="nearest",
-                         norm=norm, cmap="viridis")
+    if log:
+        masked = np.ma.masked_less_equal(np.ma.masked_invalid(z), 0)
+        positive = masked.compressed()
+        lo = vmin if vmin is not None else (positive.min() if positive.size else None)
+        hi = vmax if vmax is not None else (positive.max() if positive.size else None)
+        norm = LogNorm(vmin=lo, vmax=hi) if lo is not None and hi is not None and hi > lo else None
+        mesh = ax.pcolormesh(np.arange(len(xvals)), np.arange(len(yvals)), masked, shading="nearest",
+                             norm=norm, cmap="viridis")
+    else:
+        masked = np.ma.masked_invalid(z)
+        mesh = ax.pcolormesh(np.arange(len(xvals)), np.arange(len(yvals)), masked, shading="nearest",
+                             vmin=vmin, vmax=vmax, cmap="viridis")
     if result.diverged.any():
         ax.contourf(np.arange(len(xvals)), np.arange(len(yvals)), result.diverged.astype(float),
                     levels=[0.5, 1.5], colors="none", hatches=["xx"])
     if annotate if annotate is not None else z.size <= 64:
         for (i, j), v in np.ndenumerate(z):
-            if np.isfinite(v):
-                ax.text(j, i, f"{v:.3g}", ha="center", va="center", fontsize=7, color="w")
+            if np.isfinite(v):       # white on the colours, black on the blank (zero) cells
+                ax.text(j, i, format(v, fmt), ha="center", va="center", fontsize=7,
+                        color="w" if (v > 0 or not log) else "k")
     ax.set_xticks(np.arange(len(xvals)), xticks)
     ax.set_yticks(np.arange(len(yvals)), yticks)
     ax.set_xlabel(xlabel)
