@@ -90,30 +90,18 @@ class Constant:
 
 
 @dataclasses.dataclass(frozen=True)
-class Step:
+class Step(Constant):
     """d = amplitude [N m] for t >= t_start [s], 0 before: the constant exosystem of
     :class:`Constant` whose state jumps from 0 to 1 at t_start."""
 
-    amplitude: float
-    t_start: float
-    n_states = 1
+    t_start: float = 0.0
 
     @property
     def t_jump(self) -> float:
         return self.t_start
 
-    def generator(self) -> np.ndarray:
-        return np.zeros((1, 1))
-
-    def output(self) -> np.ndarray:
-        return np.array([self.amplitude])
-
     def state(self, t) -> np.ndarray:
         return (np.asarray(t, dtype=float) >= self.t_start).astype(float)[..., None]
-
-    @property
-    def bound(self) -> float:
-        return abs(self.amplitude)
 
     def describe(self) -> str:
         return f"{self.amplitude:g} H(t - {self.t_start:g})"
