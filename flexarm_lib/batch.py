@@ -276,10 +276,7 @@ def _axis_values(name, values):
         raise SweepError(f"the axis {name!r} needs at least one value")
     if name in _RANGES:
         lo, hi, unit = _RANGES[name]
-        for v in arr:
-            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not lo <= float(v) <= hi:
-                raise SweepError(f"{name} values must lie in [{lo:g}, {hi:g}] {unit}, got {v!r}")
-        arr = [float(v) for v in arr]
+        arr = [finite_number(name, v, SweepError, lo=lo, hi=hi, unit=unit) for v in arr]
     if all(isinstance(v, numbers.Integral) and not isinstance(v, bool) for v in arr):
         return np.array(arr, dtype=int)
     if all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in arr):
@@ -398,6 +395,9 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
     built = [c.build() for c in cases]
     groups: dict = {}
     for i, (plant, ctl, _, dist) in enumerate(built):
+        if not hasattr(type(ctl), "stacked"):
+            raise SweepError(f"{type(ctl).__name__} cannot run in a batch: it has no stacked() to run "
+                             f"its cases as arrays (subclass flexarm_lib.SMC to get it); run it with simulate()")
         key = (id(plant), ctl.batch_key(), tuple(type(p) for p in dist.parts))
         groups.setdefault(key, []).append(i)
     metrics = {m: np.full(n_cases, np.nan) for m in BATCH_METRICS}

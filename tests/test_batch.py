@@ -182,3 +182,41 @@ def test_stacked_controllers_must_share_their_structure():
         fl.SMC.stacked([fl.SMC(cm), fl.SMCDE(cm)])
     with pytest.raises(fl.ControllerError, match="taylor_order"):
         fl.SMCDE.stacked([fl.SMCDE(cm, taylor_order=1), fl.SMCDE(cm, taylor_order=2)])
+
+
+class Zero:
+    """A DigitalController written from the protocol alone (no SMC base): zero torque."""
+
+    name = "ZERO"
+
+    def __init__(self, model, delta=1e-3):
+        self.delta, self.surface = delta, fl.SlidingSurface(0.8931)
+        self.reset()
+
+    @classmethod
+    def from_scenario(cls, model, scenario):
+        return cls(model, scenario.delta)
+
+    def reset(self):
+        self.s = self.d_est = 0.0
+        self.d_avg = math.nan
+
+    def step(self, x):
+        return 0.0
+
+    def applied(self, u):
+        pass
+
+    def describe(self):
+        return "ZERO"
+
+
+def test_a_protocol_only_controller_runs_alone_and_is_refused_by_the_batch():
+    fl.register_controller(Zero)
+    try:
+        r = fl.run_scenario("fig5", controller="ZERO", t_final=0.2)
+        assert np.all(r.u_k == 0.0)
+        with pytest.raises(fl.SweepError, match="Zero cannot run in a batch"):
+            fl.run_batch("fig5", {"delta": [1e-3]}, controller="ZERO", t_final=0.2, window=(0.1, 0.2))
+    finally:
+        fl.CONTROLLERS.pop("ZERO")
