@@ -35,7 +35,7 @@ import scipy.linalg
 
 from ._checks import check_memory, finite_number
 from .controllers import DigitalController
-from .disturbances import Constant, Sine, Step, period_integrals
+from .disturbances import Constant, Sine, Step, disturbance_from_spec, period_integrals
 from .exceptions import FlexarmError
 from .progress import Progress
 from .scenarios import Scenario, get_scenario
@@ -306,7 +306,6 @@ def _with_disturbance_setting(dist, name, value):
 def _case(base: Scenario, point: dict) -> Scenario:
     fields = {k: v for k, v in point.items() if k not in DISTURBANCE_AXES}
     if "disturbance" in fields:
-        from .disturbances import disturbance_from_spec
         fields["disturbance"] = disturbance_from_spec(fields["disturbance"])
     sc = dataclasses.replace(base, **fields) if fields else base
     dist = sc.disturbance
@@ -366,8 +365,10 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
         raise SweepError("grid must be a non-empty dict of axis name -> values, e.g. "
                          "{'delta': [1e-3, 2e-3], 'frequency_hz': [4.15, 10.0]}")
     if isinstance(scenario, Scenario):
-        base = dataclasses.replace(scenario, **{k: v for k, v in settings.items()}) \
-            if settings else scenario
+        fixed = dict(settings)
+        if "disturbance" in fixed:
+            fixed["disturbance"] = disturbance_from_spec(fixed["disturbance"])
+        base = dataclasses.replace(scenario, **fixed) if fixed else scenario
         name = scenario.name
     else:
         base = get_scenario(scenario, **settings)

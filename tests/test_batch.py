@@ -220,3 +220,11 @@ def test_a_protocol_only_controller_runs_alone_and_is_refused_by_the_batch():
             fl.run_batch("fig5", {"delta": [1e-3]}, controller="ZERO", t_final=0.2, window=(0.1, 0.2))
     finally:
         fl.CONTROLLERS.pop("ZERO")
+
+
+def test_a_scenario_object_with_a_disturbance_spec():
+    sc = fl.get_scenario("fig5", t_final=0.6, window=(0.3, 0.6))
+    res = fl.run_batch(sc, {"delta": [1e-3]}, disturbance={"kind": "constant", "amplitude": 0.2})
+    r = fl.run_scenario("fig5", t_final=0.6, substeps=1, disturbance={"kind": "constant", "amplitude": 0.2})
+    mk = (r.t_k >= 0.3) & (r.t_k < 0.6)
+    assert res["u_rms"][0] == pytest.approx(np.sqrt(np.mean(r.u_k[mk] ** 2)), rel=1e-9)
