@@ -37,6 +37,7 @@ from ._checks import check_memory, finite_number
 from .controllers import DigitalController
 from .disturbances import Constant, Sine, Step, disturbance_from_spec, period_integrals
 from .exceptions import FlexarmError
+from .metrics import estimate_overshoot
 from .progress import Progress
 from .scenarios import Scenario, get_scenario
 from .simulator import DIVERGENCE_LIMIT, augmented, zoh
@@ -252,8 +253,8 @@ class WindowAccumulator:
             pair = inwin & np.vstack([before, inwin[:-1]])
             sums["tv"][:na] += np.sum(np.where(pair, np.abs(bu - prev), 0.0), axis=0)
             self.peak_vib[:na] = np.maximum(self.peak_vib[:na], np.max(m * np.abs(vib), axis=0))
-            over = np.where(inwin, np.sign(d) * (bde - d), 0.0)
-            self.overshoot[:na] = np.maximum(self.overshoot[:na], np.max(over, axis=0))
+            self.overshoot[:na] = np.maximum(self.overshoot[:na],
+                                             estimate_overshoot(d, bde, where=inwin, axis=0))
         self.u_last[:na] = bu[-1]
 
     def result(self, n_window) -> dict:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["rms", "settling_time", "total_variation", "compute_metrics",
+__all__ = ["rms", "estimate_overshoot", "settling_time", "total_variation", "compute_metrics",
            "SMALL_DEFLECTION", "aliased", "beyond_small_deflection", "validity_warnings"]
 
 
@@ -40,6 +40,19 @@ def settling_time(t, y, band: float) -> float:
 def total_variation(u) -> float:
     """sum |u_{k+1} - u_k| [N m]: how much the held torque jumps (chattering)."""
     return float(np.sum(np.abs(np.diff(np.asarray(u, dtype=float)))))
+
+
+def estimate_overshoot(d, d_est, where=None, axis=None):
+    """How far an estimate goes past the disturbance in the disturbance's own direction:
+    max of sgn(d) (d_est - d), at least 0 [N m] (for a step: the extrapolation's overshoot).
+
+    ``where`` (a boolean array like d) restricts it to some samples (a window); ``axis`` takes
+    the maximum along one axis (the batch runner: over the samples, per case).
+    """
+    over = np.sign(d) * (np.asarray(d_est) - d)
+    if where is not None:
+        over = np.where(where, over, 0.0)
+    return np.maximum(np.max(over, axis=axis), 0.0)
 
 
 def compute_metrics(result, window=None, band: float = 1e-3) -> dict:

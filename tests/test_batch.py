@@ -22,7 +22,7 @@ def single_metrics(**settings):
     vib = (xk @ plant.C[0] - plant.params.length * xk[:, 0])[mk]
     e = (r.d_k - r.d_est_k)[mk]
     u = r.u_k[mk]
-    over = np.max(np.maximum(np.sign(r.d_k[mk]) * (r.d_est_k[mk] - r.d_k[mk]), 0.0))
+    over = np.max(np.maximum(np.sign(r.d_k[mk]) * (r.d_est_k[mk] - r.d_k[mk]), 0.0))   # written out
     return {"vibration_rms": np.sqrt(np.mean(vib**2)), "u_rms": np.sqrt(np.mean(u**2)),
             "est_error_samples_rms": np.sqrt(np.mean(e**2)), "s_rms": np.sqrt(np.mean(r.s_k[mk] ** 2)),
             "chattering": np.sum(np.abs(np.diff(u))) / (mk.sum() * sc.delta),
@@ -228,3 +228,11 @@ def test_a_scenario_object_with_a_disturbance_spec():
     r = fl.run_scenario("fig5", t_final=0.6, substeps=1, disturbance={"kind": "constant", "amplitude": 0.2})
     mk = (r.t_k >= 0.3) & (r.t_k < 0.6)
     assert res["u_rms"][0] == pytest.approx(np.sqrt(np.mean(r.u_k[mk] ** 2)), rel=1e-9)
+
+
+def test_estimate_overshoot_closed_form():
+    """A step of 0.3 N m estimated at 0, 0.3, 0.6, 0.3: overshoot 0.3; of a negative step, sign-aware."""
+    d = np.array([0.3, 0.3, 0.3, 0.3])
+    assert fl.metrics.estimate_overshoot(d, [0.0, 0.3, 0.6, 0.3]) == pytest.approx(0.3)
+    assert fl.metrics.estimate_overshoot(-d, [0.0, -0.3, -0.6, -0.3]) == pytest.approx(0.3)
+    assert fl.metrics.estimate_overshoot(d, [0.0, 0.1, 0.2, 0.3]) == 0.0
