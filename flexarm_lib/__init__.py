@@ -43,9 +43,18 @@ from .disturbances import (
     step_disturbance,
 )
 from .errorlaw import estimation_error_law
+from .estimators import DOB, ESO, ESTIMATORS, UDE, prediction_filter
 from .exceptions import FlexarmError, SizeError
+from .loop import LoopError, dominant_eigenvalue, loop_eigenvalues, loop_matrix
 from .metrics import compute_metrics
-from .models import ArmModel, arm_model, control_model, flexible_frequency_response, participation
+from .models import (
+    ArmModel,
+    arm_model,
+    control_model,
+    flexible_frequency_response,
+    participation,
+    perturbed_model,
+)
 from .modes import (
     ModeSet,
     calibrate_hub_inertia,
@@ -73,7 +82,7 @@ from .scenarios import (
     run_scenario,
     scenario_names,
 )
-from .sensors import SensorChain, SensorError, SensorSpec, modal_rms, simulate_with_sensors
+from .sensors import RigObserver, SensorChain, SensorError, SensorSpec, modal_rms, simulate_with_sensors
 from .simulator import SimulationError, SimulationResult, simulate
 
 __all__ = [
@@ -82,7 +91,7 @@ __all__ = [
     "characteristic_function", "characteristic_roots", "clamped_free_roots", "fem_frequencies",
     "frequencies_vs_hub_inertia", "hub_beam_modes", "ModeSet", "pinned_free_roots",
     "rayleigh_quotient", "STEEL_DENSITY", "audit_table1", "arm_model", "ArmModel",
-    "control_model", "flexible_frequency_response", "participation", "CONTROLLERS", "SMC",
+    "control_model", "flexible_frequency_response", "participation", "perturbed_model", "CONTROLLERS", "SMC",
     "SMCDE", "SMCPE", "ControllerError", "design_surface", "DigitalController",
     "extrapolation_weights", "register_controller", "SlidingSurface", "switching",
     "DISTURBANCE_KINDS", "as_disturbance", "Constant", "constant_disturbance", "Disturbance",
@@ -90,6 +99,8 @@ __all__ = [
     "step_disturbance", "simulate", "SimulationError", "SimulationResult", "compute_metrics",
     "get_scenario", "operating_points", "run_scenario", "Scenario", "scenario_names",
     "ScenarioError", "BATCH_METRICS", "SWEEP_METRICS", "BatchResult", "run_batch", "sweep",
-    "SweepError", "SweepResult", "estimation_error_law", "modal_rms", "SensorChain",
-    "SensorError", "SensorSpec", "simulate_with_sensors", "arm_animation_html", "arm_positions",
+    "SweepError", "SweepResult", "estimation_error_law", "DOB", "ESO", "UDE", "ESTIMATORS",
+    "prediction_filter", "modal_rms", "SensorChain",
+    "SensorError", "SensorSpec", "simulate_with_sensors", "RigObserver", "LoopError", "loop_matrix",
+    "loop_eigenvalues", "dominant_eigenvalue", "arm_animation_html", "arm_positions",
 ]

@@ -285,6 +285,9 @@ class SMC:
     """
 
     name = "SMC"
+    #: the attributes that carry the controller's state from one sample to the next (what
+    #: :func:`~flexarm_lib.loop.loop_matrix` perturbs to linearise a closed loop)
+    memory = ("s", "u_eq", "u")
 
     def __init__(self, model: ArmModel, c=0.8931, k: float = 0.45, boundary: float | None = None,
                  delta: float = 1e-3):
@@ -384,6 +387,12 @@ class SMC:
     def _estimate(self, x, s: float, u_eq: float) -> None:
         """Update ``d_est`` (and ``d_avg``) at a sample after the first; SMC has no estimate."""
 
+    def _average(self, s, u_eq):
+        """d_average(T) [N m], (13), written with the torque held over the last period: the mean
+        of d over [T - delta, T) that the increment of s reveals (s' = g (u - u_eq + d), with the
+        trapezoid for u_eq). Every estimator on the sliding variable starts from it."""
+        return (s - self.s) / (self.g * self.delta) - self.u + 0.5 * (u_eq + self.u_eq)
+
     def applied(self, u_applied: float) -> None:
         """Tell the controller the torque actually applied (after an actuator limit)."""
         self.u = u_applied
@@ -472,6 +481,7 @@ class SMCDE(SMC):
     """
 
     name = "SMCDE"
+    memory = SMC.memory + ("history",)
 
     def __init__(self, model: ArmModel, c=0.8931, k: float = 0.45, delta: float = 1e-3,
                  taylor_order: int = 1, boundary: float | None = None,
@@ -489,8 +499,7 @@ class SMCDE(SMC):
         self.history: list[float] = []       # past averages, newest first (at most order + 1)
 
     def _estimate(self, x, s: float, u_eq: float) -> None:
-        # (13), written with the torque held over the last period
-        d_avg = (s - self.s) / (self.g * self.delta) - self.u + 0.5 * (u_eq + self.u_eq)
+        d_avg = self._average(s, u_eq)
         hist = self.history
         hist.insert(0, d_avg)
         if len(hist) > self.taylor_order + 1:
@@ -538,6 +547,7 @@ class SMCPE(SMC):
     """
 
     name = "SMCPE"
+    memory = SMC.memory + ("_x_prev",)
 
     def reset(self) -> None:
         super().reset()

@@ -18,15 +18,16 @@ from __future__ import annotations
 import numpy as np
 
 from ._checks import finite_number
-from .controllers import extrapolation_weights
+from .estimators import DEFAULT_BANDWIDTH, prediction_filter
 from .exceptions import FlexarmError
 
 __all__ = ["estimation_error_law"]
 
 
 def estimation_error_law(amplitude, omega, delta, taylor_order: int = 1,
-                         derivatives: str = "polynomial") -> dict[str, np.ndarray]:
-    """Predicted RMS estimation errors [N m] of SMCDE for d = amplitude sin(omega t).
+                         derivatives: str = "polynomial", estimator: str = "SMCDE",
+                         bandwidth: float = DEFAULT_BANDWIDTH) -> dict[str, np.ndarray]:
+    """Predicted RMS estimation errors [N m] of SMCDE (or a successor) for d = amplitude sin(omega t).
 
     Parameters
     ----------
@@ -38,6 +39,10 @@ def estimation_error_law(amplitude, omega, delta, taylor_order: int = 1,
         Estimation period [s] (broadcast against omega).
     taylor_order, derivatives
         As for :class:`~flexarm_lib.controllers.SMCDE`.
+    estimator : {"SMCDE", "DOB", "ESO", "UDE"}
+        Whose filter of the averages P(z^-1) (:func:`~flexarm_lib.estimators.prediction_filter`).
+    bandwidth : float
+        The successors' knob [rad/s] (unused for SMCDE).
 
     Returns
     -------
@@ -52,14 +57,13 @@ def estimation_error_law(amplitude, omega, delta, taylor_order: int = 1,
     if not (np.all(np.isfinite(delta_a)) and np.all(delta_a > 0)):
         raise FlexarmError(f"delta must be finite and > 0 s, got {delta!r}")
     x = omega_a * delta_a
-    w = extrapolation_weights(taylor_order, derivatives)
     z = np.exp(-1j * x)
-    P = sum(wj * z**j for j, wj in enumerate(w))
+    P = prediction_filter(estimator, z, delta_a, taylor_order, derivatives, bandwidth)
     sinc = np.sinc(x / (2 * np.pi))                      # numpy's sinc is sin(pi t)/(pi t)
     G = sinc * np.exp(-0.5j * x) * P
     half = 0.5 * float(amplitude) ** 2
     hold = half * (1 - sinc**2)
-    pred = half * sinc**2 * np.abs(P - np.exp(1j * x)) ** 2
+    pred = half * sinc**2 * np.abs(P - np.exp(1j * x)) ** 2      # (2 sin(x/2))^(2n+2) for SMCDE
     total = half * (1 + np.abs(G) ** 2 - 2 * sinc * np.real(np.conj(G) * np.exp(0.5j * x)))
     samples = half * np.abs(1 - G) ** 2
     return {"hold": np.sqrt(hold), "prediction": np.sqrt(pred), "total": np.sqrt(np.maximum(total, 0)),

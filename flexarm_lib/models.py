@@ -13,10 +13,11 @@ import dataclasses
 import control as ct
 import numpy as np
 
+from ._checks import finite_number
 from .modes import ModeSet, hub_beam_modes
 from .parameters import ArmParameters, ParameterError
 
-__all__ = ["ArmModel", "arm_model", "control_model", "participation",
+__all__ = ["ArmModel", "arm_model", "control_model", "participation", "perturbed_model",
            "flexible_frequency_response"]
 
 
@@ -166,6 +167,37 @@ def control_model(params: ArmParameters) -> ArmModel:
     modes = hub_beam_modes(params, 1)
     return _assemble(params, np.array([params.omega1]), np.array([params.zeta1]),
                      modes.slope_at_hub, modes.tip_deflection, modes, "control")
+
+
+def perturbed_model(model: ArmModel, omega1: float = 1.0, inertia: float = 1.0,
+                    slope1: float = 1.0) -> ArmModel:
+    """``model`` with omega_1, I_t and phi_1'(0) scaled by the given factors (notebook 07).
+
+    The robustness question: the controller is designed on the nominal control model, the
+    plant differs. Only the three numbers change (A's mode-1 rows, B / I_t, mode 1's row of B and
+    the hub-angle output); the mode shapes and the other modes are kept.
+
+    Parameters
+    ----------
+    model : ArmModel
+        The nominal plant (any number of modes).
+    omega1, inertia, slope1 : float
+        Factors > 0 on omega_1 [rad/s], I_t [kg m^2] and phi_1'(0) [1/m].
+    """
+    f = {n: finite_number(n, v, ParameterError, positive=True)
+         for n, v in (("omega1", omega1), ("inertia", inertia), ("slope1", slope1))}
+    omega = model.omega.copy()
+    omega[0] *= f["omega1"]
+    slope = model.slope_at_hub.copy()
+    slope[0] *= f["slope1"]
+    A, B, C = model.A.copy(), model.B.copy(), model.C.copy()
+    A[3, 2], A[3, 3] = -omega[0] ** 2, -2.0 * model.zeta[0] * omega[0]
+    It = model.total_inertia * f["inertia"]
+    B[:, 0] = 0.0
+    B[1, 0] = 1.0 / It
+    B[3::2, 0] = slope / It
+    C[1, 2] = slope[0]
+    return dataclasses.replace(model, omega=omega, slope_at_hub=slope, total_inertia=It, A=A, B=B, C=C)
 
 
 # --------------------------------------------------------------------------------------------

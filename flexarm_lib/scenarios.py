@@ -8,6 +8,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from . import estimators as _estimators  # noqa: F401  (registers DOB, ESO, UDE)
 from ._checks import finite_number, integer
 from .controllers import CONTROLLERS
 from .disturbances import Disturbance, disturbance_from_spec
@@ -69,6 +70,7 @@ class Scenario:
     derivatives: str = "polynomial"
     jump_threshold: float | None = None
     torque_limit: float | None = None
+    estimator_bandwidth: float | None = None
 
     def __post_init__(self):
         num = lambda name, **kw: object.__setattr__(
@@ -83,6 +85,8 @@ class Scenario:
             num("jump_threshold", positive=True, unit="N m")
         if self.torque_limit is not None:
             num("torque_limit", positive=True, unit="N m")
+        if self.estimator_bandwidth is not None:
+            num("estimator_bandwidth", positive=True, unit="rad/s")
         object.__setattr__(self, "taylor_order", integer("taylor_order", self.taylor_order, 0, 3,
                                                          ScenarioError))
         object.__setattr__(self, "plant_modes", integer("plant_modes", self.plant_modes, 1, 50,

@@ -26,10 +26,11 @@ import math
 import numpy as np
 import scipy.linalg
 
+from ._checks import finite_number, integer
 from .exceptions import FlexarmError
-from .models import ArmModel
+from .models import ArmModel, arm_model
 
-__all__ = ["SensorError", "SensorSpec", "SensorChain", "modal_rms",
+__all__ = ["SensorError", "SensorSpec", "SensorChain", "RigObserver", "modal_rms",
            "simulate_with_sensors"]
 
 
@@ -64,6 +65,29 @@ class SensorSpec:
     angle_noise: float = 0.0
     seed: int = 0
 
+    @classmethod
+    def rig(cls, encoder_lines: int = 1024, adc_bits: int = 12, strain_full_scale: float = 1e-4,
+            filter_cutoff_hz: float = 8.0, noise_factor: float = 1.0, seed: int = 0) -> "SensorSpec":
+        """The sensors of a teaching lab's rig, the realistic loop of notebook 07.
+
+        * an incremental encoder of ``encoder_lines`` lines read in quadrature: 4 x lines
+          counts/rev (1024 lines: 4096 counts, 1.5 mrad);
+        * the piezofilm strain through a charge amplifier into an ``adc_bits`` ADC whose range
+          +/- ``strain_full_scale`` covers the largest root strain of the course's runs (about
+          5e-5 in Fig. 5) with a factor of two to spare; the noise is one least significant bit,
+          2 strain_full_scale / 2^bits (the quantisation alone is 1/sqrt(12) of it, the rest is
+          the amplifier and the film), times ``noise_factor``;
+        * a first-order analog filter at ``filter_cutoff_hz``: 8 Hz lies between mode 1 (4.15 Hz)
+          and mode 2 (12.3 Hz), near their geometric mean (7.2 Hz).
+        """
+        lsb = 2 * finite_number("strain_full_scale", strain_full_scale, SensorError, positive=True) \
+            / 2 ** integer("adc_bits", adc_bits, 8, 24, SensorError)
+        return cls(encoder_counts=4 * integer("encoder_lines", encoder_lines, 1, 10**7, SensorError),
+                   filter_cutoff_hz=filter_cutoff_hz,
+                   strain_noise=lsb * finite_number("noise_factor", noise_factor, SensorError,
+                                                    nonnegative=True),
+                   seed=seed)
+
     def __post_init__(self):
         if not (isinstance(self.encoder_counts, (int, np.integer)) and self.encoder_counts >= 0):
             raise SensorError(f"encoder_counts must be an integer >= 0, got {self.encoder_counts!r}")
@@ -92,6 +116,8 @@ class SensorChain:
         Sampling period [s].
     """
 
+    memory = ("filtered", "xhat", "prev")
+
     def __init__(self, plant: ArmModel, control: ArmModel, spec: SensorSpec, delta: float,
                  velocity: str = "observer", disturbance_intensity: float = 1.0):
         l = plant.params.length
@@ -109,8 +135,10 @@ class SensorChain:
         self.resolution = 0.0 if spec.encoder_counts == 0 else 2 * math.pi / spec.encoder_counts
         self.alpha = 0.0 if spec.filter_cutoff_hz is None else \
             math.exp(-2 * math.pi * spec.filter_cutoff_hz * self.delta)
-        if velocity not in ("observer", "difference"):
-            raise SensorError(f"velocity must be 'observer' or 'difference', got {velocity!r}")
+        if velocity not in ("observer", "difference", "rig"):
+            raise SensorError(f"velocity must be 'observer', 'difference' or 'rig', got {velocity!r}")
+        if velocity == "rig" and type(self) is SensorChain:
+            raise SensorError("velocity='rig' is the RigObserver (simulate_with_sensors builds it)")
         self.velocity = velocity
         if velocity == "observer":
             self._design_observer(control, disturbance_intensity)
@@ -172,6 +200,87 @@ class SensorChain:
         return (q0, v0, q1, v1)
 
 
+class RigObserver(SensorChain):
+    """The realistic loop's state estimate (notebook 07): a steady-state Kalman filter that
+    knows the analog filter, models the disturbance, and carries mode 2.
+
+    Its model, per sample: the arm on a design model of the rigid mode and ``design_modes``
+    flexible modes (default 2: mode 2 at 12.3 Hz lies too close to the 10 Hz disturbance for
+    any filter to separate them, notebook 07), driven by the applied torque plus a disturbance
+    state d (a random walk of intensity ``disturbance_intensity`` [N^2 m^2 / s]), and the strain
+    filter's state f, advanced as the :class:`SensorChain` does. Measurements: the encoder angle
+    (variance: quantisation resolution^2 / 12 plus angle noise) and the filtered strain (variance:
+    the strain noise). Modes above ``design_modes`` are left to the filter. The controller gets
+    the first four estimated states [q0, q0', q1, q1'].
+
+    Parameters
+    ----------
+    plant, control, spec, delta
+        As for :class:`SensorChain`.
+    design_modes : int
+        Flexible modes in the observer's model, 1..plant modes.
+    disturbance_intensity : float
+        Random-walk intensity of the disturbance state [N^2 m^2 / s], > 0.
+    """
+
+    memory = ("filtered", "xi")
+
+    def __init__(self, plant: ArmModel, control: ArmModel, spec: SensorSpec, delta: float,
+                 design_modes: int = 2, disturbance_intensity: float = 0.1):
+        super().__init__(plant, control, spec, delta, velocity="difference")
+        self.velocity = "rig"
+        self.design_modes = integer("design_modes", design_modes, 1, plant.n_modes, SensorError)
+        qd = finite_number("disturbance_intensity", disturbance_intensity, SensorError, positive=True,
+                           unit="N^2 m^2/s")
+        from .simulator import zoh
+        om = arm_model(control.params, self.design_modes) if self.design_modes > 1 else control
+        nm = om.n_states
+        Phi, Gam = zoh(om.A, om.B, self.delta)
+        h = om.params.thickness
+        srow = np.zeros(nm)
+        srow[2::2] = -(h / 2) * om.modes.curvature(np.array([spec.strain_location]))[:, 0]
+        if self.design_modes == 1:                  # the control model's own mode-1 strain
+            srow[2] = self.strain_per_q1
+        a = self.alpha
+        n = nm + 2                                  # [x (nm), d, f(T - delta)]
+        F = np.zeros((n, n))
+        F[:nm, :nm], F[:nm, nm], F[nm, nm] = Phi, Gam, 1.0
+        F[nm + 1, :nm], F[nm + 1, nm + 1] = (1 - a) * srow, a
+        G = np.r_[Gam, 0.0, 0.0]
+        H = np.zeros((2, n))
+        H[0, :nm] = om.C[1]
+        H[1, :nm], H[1, nm + 1] = (1 - a) * srow, a
+        r_angle = self.resolution**2 / 12 + spec.angle_noise**2 + 1e-16
+        r_strain = spec.strain_noise**2 + 1e-20
+        R = np.diag([r_angle, r_strain])
+        Q = 1e-14 * np.eye(n)
+        Q[nm, nm] = qd * self.delta
+        P = scipy.linalg.solve_discrete_are(F.T, H.T, Q, R)
+        self.rig = (F, G, H, P @ H.T @ np.linalg.inv(H @ P @ H.T + R))
+        self.design_model = om
+
+    def reset(self) -> None:
+        super().reset()
+        self.xi = None
+
+    @property
+    def disturbance_estimate(self) -> float:
+        """The observer's own estimate of d [N m] (no controller here uses it: notebook 07)."""
+        return math.nan if self.xi is None else float(self.xi[self.design_model.n_states])
+
+    def __call__(self, k: int, x, u_applied: float = 0.0) -> tuple[float, float, float, float]:
+        angle, strain = self.read(x)
+        F, G, H, L = self.rig
+        if self.xi is None:                         # start at rest at the measured angle
+            self.xi = np.zeros(len(G))
+            self.xi[0], self.xi[-1] = angle, strain
+        else:
+            pred = F @ self.xi + G * u_applied
+            self.xi = pred + L @ (np.array([angle, strain]) - H @ pred)
+        xi = self.xi
+        return (float(xi[0]), float(xi[1]), float(xi[2]), float(xi[3]))
+
+
 def modal_rms(result, plant: ArmModel, window=None) -> np.ndarray:
     """RMS [m] of each flexible mode's contribution phi_i(l) q_i to the tip, over a window."""
     t = result.t
@@ -182,13 +291,22 @@ def modal_rms(result, plant: ArmModel, window=None) -> np.ndarray:
 
 def simulate_with_sensors(plant: ArmModel, control: ArmModel, controller, spec: SensorSpec,
                           t_final: float, x0, disturbance=None, velocity: str = "observer",
-                          disturbance_intensity: float = 1e-4, **kwargs):
+                          disturbance_intensity: float | None = None, **kwargs):
     """:func:`~flexarm_lib.simulator.simulate` with the controller seeing the rig's sensors.
 
     Builds the :class:`SensorChain` for ``controller`` (its delta; simulate passes the applied torque for the
-    observer) and passes it as ``measure``. Raises SimulationError if the loop diverges.
+    observer) and passes it as ``measure``; ``velocity="rig"`` builds the :class:`RigObserver`
+    of notebook 07 instead. ``disturbance_intensity``: the observer's process noise (default
+    1e-4 N^2 m^2 per sample for the one-mode observer, 0.1 N^2 m^2/s for the RigObserver).
+    Raises SimulationError if the loop diverges.
     """
     from .simulator import simulate
-    chain = SensorChain(plant, control, spec, controller.delta, velocity=velocity,
-                        disturbance_intensity=disturbance_intensity)
+    if velocity == "rig":
+        chain = RigObserver(plant, control, spec, controller.delta,
+                            **({} if disturbance_intensity is None else
+                               {"disturbance_intensity": disturbance_intensity}))
+    else:
+        disturbance_intensity = 1e-4 if disturbance_intensity is None else disturbance_intensity
+        chain = SensorChain(plant, control, spec, controller.delta, velocity=velocity,
+                            disturbance_intensity=disturbance_intensity)
     return simulate(plant, controller, t_final, x0, disturbance, measure=chain, **kwargs)

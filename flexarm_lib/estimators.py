@@ -1,0 +1,199 @@
+"""SMCDE's successors: three disturbance estimators on the same sliding surface and u_eq.
+
+Each controller here is the law (15), u = u_eq - k switch(s) - d_estimated, of
+:class:`~flexarm_lib.controllers.SMCDE`; only the estimate differs. All three work on the
+sliding variable, the one channel through which SMCDE sees the disturbance: from (7),
+
+    s' = g (u - u_eq + d),        g = (c2 + c4 phi_1'(0)) / I_t,
+
+so the increment of s over a period gives the period's average disturbance, d_average of (13)
+(:meth:`~flexarm_lib.controllers.SMC._average`). SMCDE extrapolates the last averages with a
+Taylor polynomial (14). The successors filter instead:
+
+* :class:`DOB`, the disturbance observer (Ohnishi): the nominal inverse model gives
+  d_average, a first-order Q-filter of bandwidth omega_q smooths it,
+  d_est(T) = beta d_est(T - delta) + (1 - beta) d_average(T), beta = exp(-omega_q delta).
+* :class:`ESO`, the linear extended state observer of ADRC (Gao): an observer of
+  [s, d] on the model s' = g (v + d), d' = 0, with both poles at -omega_o (Gao's bandwidth
+  parameterisation), discretised so that its poles are exp(-omega_o delta).
+* :class:`UDE`, the uncertainty and disturbance estimator (Zhong and Rees): d_est = G_f * (s'/g -
+  v) with G_f = 1 / (1 + T s), realised by integration (no derivative of s is formed), with
+  T = 1 / omega_f, discretised by the forward Euler rule of its integral.
+
+Each has one knob, ``bandwidth`` [rad/s] (omega_q, omega_o, omega_f), from the scenario field
+``estimator_bandwidth``. For each, the estimate applied over the next period is a linear filter
+of the averages, d_est(T) = P(z^-1) d_average(T), with P in :func:`prediction_filter`; the error
+law of notebook 05 (:func:`~flexarm_lib.errorlaw.estimation_error_law`) holds for any P.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._checks import finite_number
+from .controllers import SMC, ControllerError, extrapolation_weights, register_controller
+
+__all__ = ["DEFAULT_BANDWIDTH", "DOB", "ESO", "UDE", "ESTIMATORS", "prediction_filter"]
+
+#: default knob [rad/s] of the three successors: about 48 Hz, five times the 10 Hz disturbance
+#: of Fig. 6 (the usual rule for an observer: a few times the bandwidth of what it must follow)
+DEFAULT_BANDWIDTH = 300.0
+
+
+class _FilteredEstimator(SMC):
+    """SMC plus an estimator with one bandwidth knob [rad/s] (shared set-up of the three)."""
+
+    memory = SMC.memory + ("d_est",)
+    knob = "bandwidth"
+
+    def __init__(self, model, c=0.8931, k: float = 0.45, boundary: float | None = None,
+                 delta: float = 1e-3, bandwidth: float = DEFAULT_BANDWIDTH):
+        self.bandwidth = finite_number("bandwidth", bandwidth, ControllerError, positive=True,
+                                       unit="rad/s")
+        super().__init__(model, c=c, k=k, boundary=boundary, delta=delta)
+
+    @classmethod
+    def from_scenario(cls, model, scenario):
+        bw = scenario.estimator_bandwidth
+        return cls(model, c=scenario.c, k=scenario.k, boundary=scenario.boundary,
+                   delta=scenario.delta, bandwidth=DEFAULT_BANDWIDTH if bw is None else bw)
+
+    def describe(self) -> str:
+        return super().describe() + f", {self.knob_symbol} = {self.bandwidth:g} rad/s"
+
+
+@register_controller
+class DOB(_FilteredEstimator):
+    """SMC with a disturbance observer: d_average of (13) through a first-order Q-filter.
+
+    d_est(T) = beta d_est(T - delta) + (1 - beta) d_average(T), beta = exp(-omega_q delta): the
+    exact discretisation of Q(s) = omega_q / (s + omega_q) for an input held over each period.
+    With omega_q -> infinity (beta -> 0) it is SMCDE of Taylor order 0.
+
+    Parameters
+    ----------
+    model, c, k, boundary, delta
+        As for :class:`~flexarm_lib.controllers.SMC`.
+    bandwidth : float
+        omega_q, the Q-filter's bandwidth [rad/s], > 0.
+    """
+
+    name = "DOB"
+    knob_symbol = "omega_q"
+
+    def _estimate(self, x, s, u_eq) -> None:
+        beta = math.exp(-self.bandwidth * self.delta) if not isinstance(self.bandwidth, np.ndarray) \
+            else np.exp(-self.bandwidth * self.delta)
+        self.d_avg = d_avg = self._average(s, u_eq)
+        self.d_est = beta * self.d_est + (1 - beta) * d_avg
+
+
+@register_controller
+class ESO(_FilteredEstimator):
+    """SMC with the linear extended state observer of ADRC, on the sliding variable.
+
+    The observer of z = [s_hat, d_est] for s' = g (v + d), d' = 0, v = u - u_eq, run at each
+    sample T with the torque of the last period (u_eq by the trapezoid, as in (13))::
+
+        s_pred = s_hat + g delta (v + d_est),   e = s(T) - s_pred,
+        s_hat  = s_pred + l1 e,                 d_est = d_est + l2 e,
+
+    with l1 = 1 - p^2, l2 = (1 - p)^2 / (g delta): the two poles of the error dynamics at
+    p = exp(-omega_o delta), the images of Gao's double pole at -omega_o. As omega_o -> infinity
+    (p -> 0, a deadbeat observer) d_est is the last d_average: SMCDE of Taylor order 0.
+
+    Parameters
+    ----------
+    model, c, k, boundary, delta
+        As for :class:`~flexarm_lib.controllers.SMC`.
+    bandwidth : float
+        omega_o, the observer bandwidth [rad/s], > 0.
+    """
+
+    name = "ESO"
+    knob_symbol = "omega_o"
+    memory = _FilteredEstimator.memory + ("s_hat",)
+
+    def reset(self) -> None:
+        super().reset()
+        self.s_hat = 0.0
+
+    def _estimate(self, x, s, u_eq) -> None:
+        exp = np.exp if isinstance(self.bandwidth, np.ndarray) else math.exp
+        p = exp(-self.bandwidth * self.delta)
+        gd = self.g * self.delta
+        s_hat = self.s if self.k_step == 1 else self.s_hat       # the observer starts on s(0)
+        v = self.u - 0.5 * (u_eq + self.u_eq)
+        e = s - (s_hat + gd * (v + self.d_est))
+        self.s_hat = s - p * p * e                               # s_pred + (1 - p^2) e
+        self.d_est = self.d_est + (1 - p) ** 2 / gd * e
+        self.d_avg = self._average(s, u_eq)
+
+
+@register_controller
+class UDE(_FilteredEstimator):
+    """SMC with the uncertainty and disturbance estimator, filter G_f = 1 / (1 + T s).
+
+    The UDE estimate d_est = G_f * (s'/g - v) is realised by integration, without forming s'
+    (Zhong and Rees)::
+
+        d_est(t) = ((s(t) - s(0)) / g - integral_0^t (v + d_est) dt) / T,
+
+    whose forward-Euler rule over one period is d_est(T) = d_est(T - delta) + (delta / T)
+    (d_average(T) - d_est(T - delta)). T = 1 / omega_f; omega_f delta must be < 1 (else the
+    rule overshoots each period).
+
+    Parameters
+    ----------
+    model, c, k, boundary, delta
+        As for :class:`~flexarm_lib.controllers.SMC`.
+    bandwidth : float
+        omega_f = 1 / T [rad/s], in (0, 1 / delta).
+    """
+
+    name = "UDE"
+    knob_symbol = "omega_f"
+
+    def __init__(self, model, c=0.8931, k: float = 0.45, boundary: float | None = None,
+                 delta: float = 1e-3, bandwidth: float = DEFAULT_BANDWIDTH):
+        super().__init__(model, c=c, k=k, boundary=boundary, delta=delta, bandwidth=bandwidth)
+        if not self.bandwidth * self.delta < 1:
+            raise ControllerError(f"bandwidth must lie in (0, 1/delta) = (0, {1 / self.delta:g}) rad/s "
+                                  f"for the UDE's integration rule, got {self.bandwidth:g}")
+
+    def _estimate(self, x, s, u_eq) -> None:
+        self.d_avg = d_avg = self._average(s, u_eq)
+        self.d_est = self.d_est + self.bandwidth * self.delta * (d_avg - self.d_est)
+
+
+#: the estimators compared in notebook 07, by controller name
+ESTIMATORS = ("SMCDE", "DOB", "ESO", "UDE")
+
+
+def prediction_filter(name: str, zinv, delta: float, taylor_order: int = 1,
+                      derivatives: str = "polynomial", bandwidth: float = DEFAULT_BANDWIDTH):
+    """P(z^-1): the estimate held over the next period as a filter of the averages,
+    d_est(T) = P(z^-1) d_average(T), evaluated at ``zinv`` (e.g. exp(-j omega delta)).
+
+    SMCDE: sum_j w_j z^-j (14). DOB: (1 - b) / (1 - b z^-1), b = exp(-omega_q delta).
+    UDE: the same with b = 1 - omega_f delta. ESO: (1 - p)^2 / (1 - p z^-1)^2, p = exp(-omega_o
+    delta) (from the observer's two update equations, eliminating s_hat). All have P(1) = 1: a
+    constant disturbance is estimated exactly in steady state.
+    """
+    zinv = np.asarray(zinv, dtype=complex)
+    delta = np.asarray(delta, dtype=float)
+    if name == "SMCDE":
+        w = extrapolation_weights(taylor_order, derivatives)
+        return sum(wj * zinv**j for j, wj in enumerate(w))
+    bw = finite_number("bandwidth", bandwidth, ControllerError, positive=True, unit="rad/s")
+    if name == "DOB":
+        b = np.exp(-bw * delta)
+        return (1 - b) / (1 - b * zinv)
+    if name == "UDE":
+        b = 1 - bw * delta
+        return (1 - b) / (1 - b * zinv)
+    if name == "ESO":
+        p = np.exp(-bw * delta)
+        return (1 - p) ** 2 / (1 - p * zinv) ** 2
+    raise ControllerError(f"estimator must be one of {', '.join(ESTIMATORS)}, got {name!r}")
