@@ -31,7 +31,7 @@ from .models import ArmModel
 
 __all__ = ["ControllerError", "SlidingSurface", "DigitalController", "CONTROLLER_MEMBERS",
            "CONTROLLERS", "register_controller", "switching", "dot", "where", "SMC", "SMCDE", "SMCPE",
-           "extrapolation_weights", "design_surface"]
+           "extrapolation_weights", "design_surface", "damped_surface"]
 
 
 class ControllerError(FlexarmError):
@@ -630,6 +630,20 @@ def design_surface(model: ArmModel, poles, c2: float = 0.8931) -> SlidingSurface
             f"{np.round([c1, c2, c3, c4], 4).tolist()}): no switching gain k > 0 can reach that "
             f"surface; choose slower poles or another c2") from None
     return surf
+
+
+def damped_surface(model: ArmModel, zeta: float = 0.7, rigid_pole: float = -2.0,
+                   c2: float = 0.8931) -> SlidingSurface:
+    """The designed surface of notebook 06: the paper's sliding pair kept at its natural
+    frequency (the largest |pole| of the paper's gradients 0.8931 on ``model``) but given the
+    damping ratio ``zeta``, and the rigid pole at ``rigid_pole`` [1/s], by :func:`design_surface`."""
+    zeta = _finite("zeta", zeta, positive=True)
+    if not zeta < 1:
+        raise ControllerError(f"zeta must lie in (0, 1) for a complex pair, got {zeta!r}")
+    rigid_pole = _finite("rigid_pole", rigid_pole)
+    wn = float(np.abs(SlidingSurface(0.8931).sliding_poles(model)).max())
+    pair = complex(-zeta * wn, wn * math.sqrt(1 - zeta**2))
+    return design_surface(model, [rigid_pole, pair, pair.conjugate()], c2=c2)
 
 
 for _cls in (SMC, SMCDE, SMCPE):

@@ -48,6 +48,9 @@ CASES = [
     ("SMCDE", {"taylor_order": 1, "boundary": None}),
     ("SMCPE", {}),
     ("SMCPE", {"torque_limit": 0.6}),
+    ("DOB", {}),
+    ("ESO", {"estimator_bandwidth": 150.0}),
+    ("UDE", {"torque_limit": 0.6}),
 ]
 DISTURBANCES = {
     "sine": {"kind": "sine", "amplitude": 0.5, "frequency_hz": 4.15},
