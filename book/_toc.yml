@@ -8,3 +8,4 @@ chapters:
   - file: notebooks/04_disturbance_estimator
   - file: notebooks/05_delta_and_frequency
   - file: notebooks/06_beyond_the_paper
+  - file: notebooks/07_successors_and_robustness

@@ -41,6 +41,11 @@ __all__ = ["DEFAULT_BANDWIDTH", "DOB", "ESO", "UDE", "ESTIMATORS", "prediction_f
 DEFAULT_BANDWIDTH = 300.0
 
 
+def _exp(v):
+    """exp for a float setting, or an array over the cases of a batch."""
+    return np.exp(v) if isinstance(v, np.ndarray) else math.exp(v)
+
+
 class _FilteredEstimator(SMC):
     """SMC plus an estimator with one bandwidth knob [rad/s] (shared set-up of the three)."""
 
@@ -83,8 +88,7 @@ class DOB(_FilteredEstimator):
     knob_symbol = "omega_q"
 
     def _estimate(self, x, s, u_eq) -> None:
-        beta = math.exp(-self.bandwidth * self.delta) if not isinstance(self.bandwidth, np.ndarray) \
-            else np.exp(-self.bandwidth * self.delta)
+        beta = _exp(-self.bandwidth * self.delta)
         self.d_avg = d_avg = self._average(s, u_eq)
         self.d_est = beta * self.d_est + (1 - beta) * d_avg
 
@@ -120,8 +124,7 @@ class ESO(_FilteredEstimator):
         self.s_hat = 0.0
 
     def _estimate(self, x, s, u_eq) -> None:
-        exp = np.exp if isinstance(self.bandwidth, np.ndarray) else math.exp
-        p = exp(-self.bandwidth * self.delta)
+        p = _exp(-self.bandwidth * self.delta)
         gd = self.g * self.delta
         s_hat = self.s if self.k_step == 1 else self.s_hat       # the observer starts on s(0)
         v = self.u - 0.5 * (u_eq + self.u_eq)

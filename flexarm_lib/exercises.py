@@ -38,7 +38,7 @@ from .parameters import load_parameters
 
 __all__ = ["Feedback", "check_characteristic_function", "check_state_space",
            "check_sliding_poles", "check_disturbance_average", "check_extrapolation",
-           "check_error_law", "check_surface_design"]
+           "check_error_law", "check_surface_design", "check_eso_gains"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -554,3 +554,48 @@ def check_surface_design(f) -> Feedback:
         return Feedback(False, msg + hint, ex)
     return Feedback(True, "your gradients place the sliding poles where asked, to 1e-6, on four cases "
                           "(both parameter sets, real and complex poles, four values of c2).", ex)
+
+
+def check_eso_gains(f) -> Feedback:
+    """Exercise 7.4: ``f(p, g_delta) -> (l1, l2)``, the gains of the ESO on the sliding variable
+    whose error dynamics e(T + delta) = (I - L C) A e(T), A = [[1, g delta], [0, 1]], C = [1, 0],
+    L = [l1, l2], have the double pole p.
+
+    The student's gains are put into that matrix and its characteristic polynomial (trace and
+    determinant) compared with (z - p)^2, on six cases; then the gains drive the library's ESO
+    update on a constant disturbance, which must converge to it.
+    """
+    ex = "7.4"
+    if f is None:
+        return _not_implemented(ex, "the function")
+    for p in (0.0, 0.5, 0.9):
+        for gd in (0.075, 0.2):
+            out, err = _call(f, (p, gd))
+            if err:
+                return Feedback(False, f"your function raised {err} for p = {p}, g delta = {gd}.", ex)
+            if out is None:
+                return _not_implemented(ex, "your function")
+            try:
+                l1, l2 = (float(v) for v in out)
+            except (TypeError, ValueError):
+                return Feedback(False, f"return the two gains (l1, l2) as numbers, got {out!r}.", ex)
+            M = (np.eye(2) - np.outer([l1, l2], [1.0, 0.0])) @ np.array([[1.0, gd], [0.0, 1.0]])
+            got = (np.trace(M), np.linalg.det(M))
+            if not (_close(got[0], 2 * p, 1e-9, 1e-12) and _close(got[1], p * p, 1e-9, 1e-12)):
+                poles = np.round(np.linalg.eigvals(M), 4).tolist()
+                return Feedback(False, f"for p = {p}, g delta = {gd} your gains ({l1:.4g}, {l2:.4g}) put the "
+                                       f"error poles at {poles}, not a double pole at {p}. Hint: det "
+                                       "(I - L C) A = 1 - l1 and trace = 2 - l1 - l2 g delta.", ex)
+    # the gains at work: a constant disturbance seen through s' = g (v + d)
+    p, gd, d = 0.6, 0.075, 0.3
+    l1, l2 = (float(v) for v in f(p, gd))
+    s = s_hat = d_hat = 0.0
+    for _ in range(200):
+        s += gd * d                                       # v = 0: the increment of s is g delta d
+        e = s - (s_hat + gd * d_hat)
+        s_hat, d_hat = s_hat + gd * d_hat + l1 * e, d_hat + l2 * e
+    if not _close(d_hat, d, 1e-9, 1e-12):
+        return Feedback(False, f"the poles are right, but with your gains the estimate of a constant "
+                               f"{d} N m ends at {d_hat:.6g}.", ex)
+    return Feedback(True, "your gains place both error poles at p on six cases, and the observer they "
+                          "make estimates a constant disturbance exactly.", ex)

@@ -24,7 +24,7 @@ from .parameters import ArmParameters
 from .plots import plot_run
 from .scenarios import operating_points
 
-__all__ = ["NOT_RUNNING", "ExplorerWidget", "Explorer", "hub_inertia_view",
+__all__ = ["EstimatorExplorer", "NOT_RUNNING", "ExplorerWidget", "Explorer", "hub_inertia_view",
            "HubInertiaExplorer", "EXPLORER_DEFAULTS", "EXPLORER_T_FINAL",
            "EXPLORER_WINDOW", "slider_value", "explorer_run", "nice_limit",
            "readable_unit", "explorer_title", "metrics_html", "DeltaFrequencyExplorer"]
@@ -302,7 +302,8 @@ def slider_value(name: str, value, lo: float, hi: float, rel: float = 1e-9) -> f
 
 
 def explorer_run(delta_ms: float = 1.0, frequency_hz: float = 4.15, amplitude: float = 0.5,
-                 taylor_order: int = 1, boundary: float = 0.05, controller: str = "SMCDE"):
+                 taylor_order: int = 1, boundary: float = 0.05, controller: str = "SMCDE",
+                 estimator_bandwidth: float | None = None):
     """The simulation behind the explorer: Fig. 5's arm and gains, the arm at rest on its
     target (so that everything it shows is the disturbance's doing), 2 s.
 
@@ -319,8 +320,10 @@ def explorer_run(delta_ms: float = 1.0, frequency_hz: float = 4.15, amplitude: f
     boundary : float
         Boundary-layer width; 0 means the signum.
     controller : str
-        A name of :data:`~flexarm_lib.controllers.CONTROLLERS` ("SMC", "SMCDE", "SMCPE", or one
-        you registered).
+        A name of :data:`~flexarm_lib.controllers.CONTROLLERS` ("SMC", "SMCDE", "SMCPE", "DOB",
+        "ESO", "UDE", or one you registered).
+    estimator_bandwidth : float or None
+        The knob of DOB, ESO and UDE [rad/s], 10 .. 3000 (None: their default).
 
     Returns
     -------
@@ -335,13 +338,15 @@ def explorer_run(delta_ms: float = 1.0, frequency_hz: float = 4.15, amplitude: f
         values[name] = slider_value(name, value, lo, hi)
     delta_ms, frequency_hz, amplitude, boundary = (values[n] for n in
                                                   ("delta_ms", "frequency_hz", "amplitude", "boundary"))
+    if estimator_bandwidth is not None:
+        estimator_bandwidth = slider_value("estimator_bandwidth", estimator_bandwidth, 10.0, 3000.0)
     delta = delta_ms * 1e-3                        # the controller name is checked by the scenario
     n = int(EXPLORER_T_FINAL / delta)
     substeps = int(max(1, min(10, 8000 // n)))
     result = run_scenario(
         "fig5", substeps=substeps, controller=controller, delta=delta,
         taylor_order=int(taylor_order), boundary=None if boundary == 0 else float(boundary),
-        x0_q0=0.0, t_final=EXPLORER_T_FINAL, window=EXPLORER_WINDOW,
+        x0_q0=0.0, t_final=EXPLORER_T_FINAL, window=EXPLORER_WINDOW, estimator_bandwidth=estimator_bandwidth,
         disturbance={"kind": "sine", "amplitude": float(amplitude), "frequency_hz": float(frequency_hz)})
     return result, result.metrics(window=EXPLORER_WINDOW)
 
@@ -504,3 +509,23 @@ class DeltaFrequencyExplorer(Explorer):
         right = W.VBox([c["taylor_order"], c["boundary"], c["controller"],
                         W.HBox([W.Label("the paper:"), *self.presets.values()])])
         return W.HBox([left, right, self.metrics_box])
+
+
+class EstimatorExplorer(DeltaFrequencyExplorer):
+    """The explorer of notebook 05 with one more slider, the successors' knob (omega_q of DOB,
+    omega_o of ESO, omega_f of UDE) [rad/s]; the controller buttons switch between SMCDE and
+    its successors on the same runs (notebook 07)."""
+
+    def __init__(self, estimator_bandwidth: float = 300.0, **initial):
+        initial.setdefault("controller", "ESO")
+        super().__init__(**initial)
+        self.controls["estimator_bandwidth"] = W.FloatLogSlider(
+            value=estimator_bandwidth, base=10, min=1, max=np.log10(3000), step=0.05,
+            description="ω_b [rad/s]", readout_format=".3g", continuous_update=False,
+            style={"description_width": "initial"})
+        self.controls["estimator_bandwidth"].add_class("flexarm-estimator-bandwidth")
+        self.draw(**{**EXPLORER_DEFAULTS, **initial, "estimator_bandwidth": estimator_bandwidth})
+
+    def controls_row(self) -> W.Widget:
+        row = super().controls_row()
+        return W.VBox([row, self.controls["estimator_bandwidth"]])

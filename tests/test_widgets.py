@@ -206,3 +206,23 @@ def test_blitted_figure_is_the_fully_redrawn_figure(make, changes):
         box = ex.title.get_window_extent(ex.fig.canvas.get_renderer())
         top = max(a.get_window_extent().y1 for a in ex.fig.axes)
         assert top <= box.y0 and box.y1 <= ex.fig.bbox.height, (box, top)
+
+
+def test_estimator_explorer_runs_the_successors_with_their_knob():
+    from flexarm_lib.widgets import EstimatorExplorer, explorer_run
+    r, m = explorer_run(controller="ESO", estimator_bandwidth=120.0)
+    assert "omega_o = 120 rad/s" in r.controller
+    direct = fl.run_scenario("fig5", controller="ESO", estimator_bandwidth=120.0, x0_q0=0.0,
+                             t_final=r.t_final, substeps=int(round((len(r.t) - 1) / len(r.t_k))))
+    expected = direct.metrics(window=fl.widgets.EXPLORER_WINDOW)["est_error_rms"]
+    assert m["est_error_rms"] == pytest.approx(expected, rel=1e-9)
+    ex = EstimatorExplorer(estimator_bandwidth=200.0)
+    ex.widget()
+    ex.set(estimator_bandwidth=50.0, controller="DOB")
+    assert ex.error is None
+    _, slow = explorer_run(controller="DOB", estimator_bandwidth=50.0)
+    assert ex.metrics["est_error_rms"] == pytest.approx(slow["est_error_rms"], rel=1e-12)
+    _, fast = explorer_run(controller="DOB", estimator_bandwidth=200.0)
+    assert slow["est_error_rms"] > fast["est_error_rms"]          # the knob reaches the run
+    with pytest.raises(ValueError, match="estimator_bandwidth"):
+        explorer_run(controller="DOB", estimator_bandwidth=1e5)
