@@ -32,7 +32,7 @@ import math
 import numpy as np
 
 from ._checks import finite_number
-from .controllers import SMC, ControllerError, extrapolation_weights, register_controller
+from .controllers import CONTROLLERS, SMC, ControllerError, extrapolation_weights, register_controller
 
 __all__ = ["DEFAULT_BANDWIDTH", "DOB", "ESO", "UDE", "ESTIMATORS", "prediction_filter"]
 
@@ -47,16 +47,25 @@ def _exp(v):
 
 
 class _FilteredEstimator(SMC):
-    """SMC plus an estimator with one bandwidth knob [rad/s] (shared set-up of the three)."""
+    """SMC plus an estimator with one bandwidth knob [rad/s] (shared set-up of the three).
+
+    A subclass gives ``pole(bandwidth, delta)``, the discrete pole its knob sets, and
+    ``prediction(zinv, b)``, its filter of the averages P(z^-1) for that pole: the same two
+    functions serve the law (``_estimate``) and the error law (:func:`prediction_filter`).
+    """
 
     memory = SMC.memory + ("d_est",)
-    knob = "bandwidth"
 
     def __init__(self, model, c=0.8931, k: float = 0.45, boundary: float | None = None,
                  delta: float = 1e-3, bandwidth: float = DEFAULT_BANDWIDTH):
         self.bandwidth = finite_number("bandwidth", bandwidth, ControllerError, positive=True,
                                        unit="rad/s")
         super().__init__(model, c=c, k=k, boundary=boundary, delta=delta)
+
+    @staticmethod
+    def pole(bandwidth, delta):
+        """exp(-bandwidth delta): the continuous pole -bandwidth, sampled (floats or arrays)."""
+        return _exp(-bandwidth * delta)
 
     @classmethod
     def from_scenario(cls, model, scenario):
@@ -72,9 +81,9 @@ class _FilteredEstimator(SMC):
 class DOB(_FilteredEstimator):
     """SMC with a disturbance observer: d_average of (13) through a first-order Q-filter.
 
-    d_est(T) = beta d_est(T - delta) + (1 - beta) d_average(T), beta = exp(-omega_q delta): the
+    d_est(T) = b d_est(T - delta) + (1 - b) d_average(T), b = exp(-omega_q delta): the
     exact discretisation of Q(s) = omega_q / (s + omega_q) for an input held over each period.
-    With omega_q -> infinity (beta -> 0) it is SMCDE of Taylor order 0.
+    With omega_q -> infinity (b -> 0) it is SMCDE of Taylor order 0.
 
     Parameters
     ----------
@@ -87,10 +96,15 @@ class DOB(_FilteredEstimator):
     name = "DOB"
     knob_symbol = "omega_q"
 
+    @staticmethod
+    def prediction(zinv, b):
+        """P(z^-1) = (1 - b) / (1 - b z^-1)."""
+        return (1 - b) / (1 - b * zinv)
+
     def _estimate(self, x, s, u_eq) -> None:
-        beta = _exp(-self.bandwidth * self.delta)
+        b = self.pole(self.bandwidth, self.delta)
         self.d_avg = d_avg = self._average(s, u_eq)
-        self.d_est = beta * self.d_est + (1 - beta) * d_avg
+        self.d_est = b * self.d_est + (1 - b) * d_avg
 
 
 @register_controller
@@ -119,12 +133,17 @@ class ESO(_FilteredEstimator):
     knob_symbol = "omega_o"
     memory = _FilteredEstimator.memory + ("s_hat",)
 
+    @staticmethod
+    def prediction(zinv, p):
+        """P(z^-1) = (1 - p)^2 / (1 - p z^-1)^2 (the two update equations, s_hat eliminated)."""
+        return (1 - p) ** 2 / (1 - p * zinv) ** 2
+
     def reset(self) -> None:
         super().reset()
         self.s_hat = 0.0
 
     def _estimate(self, x, s, u_eq) -> None:
-        p = _exp(-self.bandwidth * self.delta)
+        p = self.pole(self.bandwidth, self.delta)
         gd = self.g * self.delta
         s_hat = self.s if self.k_step == 1 else self.s_hat       # the observer starts on s(0)
         v = self.u - 0.5 * (u_eq + self.u_eq)
@@ -135,7 +154,7 @@ class ESO(_FilteredEstimator):
 
 
 @register_controller
-class UDE(_FilteredEstimator):
+class UDE(DOB):
     """SMC with the uncertainty and disturbance estimator, filter G_f = 1 / (1 + T s).
 
     The UDE estimate d_est = G_f * (s'/g - v) is realised by integration, without forming s'
@@ -144,8 +163,9 @@ class UDE(_FilteredEstimator):
         d_est(t) = ((s(t) - s(0)) / g - integral_0^t (v + d_est) dt) / T,
 
     whose forward-Euler rule over one period is d_est(T) = d_est(T - delta) + (delta / T)
-    (d_average(T) - d_est(T - delta)). T = 1 / omega_f; omega_f delta must be < 1 (else the
-    rule overshoots each period).
+    (d_average(T) - d_est(T - delta)): the DOB's update with the pole b = 1 - delta / T instead
+    of exp(-delta / T), which is why it is a subclass. T = 1 / omega_f; omega_f delta must be < 1
+    (else the rule overshoots each period).
 
     Parameters
     ----------
@@ -165,9 +185,10 @@ class UDE(_FilteredEstimator):
             raise ControllerError(f"bandwidth must lie in (0, 1/delta) = (0, {1 / self.delta:g}) rad/s "
                                   f"for the UDE's integration rule, got {self.bandwidth:g}")
 
-    def _estimate(self, x, s, u_eq) -> None:
-        self.d_avg = d_avg = self._average(s, u_eq)
-        self.d_est = self.d_est + self.bandwidth * self.delta * (d_avg - self.d_est)
+    @staticmethod
+    def pole(bandwidth, delta):
+        """1 - bandwidth delta: the forward-Euler rule of the UDE's integral."""
+        return 1 - bandwidth * delta
 
 
 #: the estimators compared in notebook 07, by controller name
@@ -189,14 +210,8 @@ def prediction_filter(name: str, zinv, delta: float, taylor_order: int = 1,
     if name == "SMCDE":
         w = extrapolation_weights(taylor_order, derivatives)
         return sum(wj * zinv**j for j, wj in enumerate(w))
-    bw = finite_number("bandwidth", bandwidth, ControllerError, positive=True, unit="rad/s")
-    if name == "DOB":
-        b = np.exp(-bw * delta)
-        return (1 - b) / (1 - b * zinv)
-    if name == "UDE":
-        b = 1 - bw * delta
-        return (1 - b) / (1 - b * zinv)
-    if name == "ESO":
-        p = np.exp(-bw * delta)
-        return (1 - p) ** 2 / (1 - p * zinv) ** 2
+    if name in ESTIMATORS:
+        cls = CONTROLLERS[name]
+        bw = finite_number("bandwidth", bandwidth, ControllerError, positive=True, unit="rad/s")
+        return cls.prediction(zinv, cls.pole(bw, delta))
     raise ControllerError(f"estimator must be one of {', '.join(ESTIMATORS)}, got {name!r}")

@@ -76,11 +76,11 @@ def loop_matrix(plant: ArmModel, controller, measure=None, warmup: int = 8,
     plant : ArmModel
         The simulated arm.
     controller : SMC or a subclass
-        Its ``delta`` is the period; it is reset and run (a copy is not needed: it is reset
-        again by the next simulate).
+        Its ``delta`` is the period. A copy is run: the object passed is left as it was.
     measure : SensorChain or RigObserver, optional
-        The sensors (their quantisation and noise are switched off in the linearisation; the
-        observer keeps the gains designed for them). None: the exact [q0, q0', q1, q1'].
+        The sensors. In a copy of them the quantisation and noise are switched off (the
+        observer keeps the gains designed for them); the object passed keeps both. None: the
+        exact [q0, q0', q1, q1'].
     warmup : int
         Periods run from rest before linearising, so that every memory is filled.
     scale : float
@@ -92,8 +92,10 @@ def loop_matrix(plant: ArmModel, controller, measure=None, warmup: int = 8,
         n = plant states + controller memory + sensor memory.
     """
     Phi, Gam = zoh(plant.A, plant.B, controller.delta)
+    controller = copy.deepcopy(controller)
     controller.reset()
     if measure is not None:
+        measure = copy.deepcopy(measure)
         measure.reset()
         measure.rng, measure.resolution = _Silent(), 0.0
         read = measure

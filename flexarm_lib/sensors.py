@@ -14,9 +14,13 @@ the question the paper raises (estimators with or without state derivatives unde
 exists when the derivatives are formed from noisy samples. An observer would filter the noise
 for every estimator alike.
 
-The filter is advanced once per sample with the strain held over the period (its exact
-discretisation for a held input): at delta = 1 ms and a 100 Hz cutoff that adds about half a
-sample of delay to the filter's own lag, which is stated rather than hidden.
+The filter is advanced once per sample on the current sample, f(T) = a f(T - delta) + (1 - a)
+eps(T) with a = exp(-2 pi f_c delta): the continuous filter's pole, and no extra sample of delay
+(its transfer function (1 - a) z / (z - a) lags a little *less* than the continuous filter's:
+26.7 against 27.4 degrees at 4.15 Hz for an 8 Hz cutoff at delta = 1 ms, notebook 07).
+
+:class:`RigObserver` (notebook 07) replaces the rebuilt states by a Kalman filter that models
+this filter, a disturbance state and mode 2: the estimate with which the rig's loop works.
 """
 from __future__ import annotations
 
@@ -100,6 +104,20 @@ class SensorSpec:
             raise SensorError(f"filter_cutoff_hz must be > 0 Hz or None, got {self.filter_cutoff_hz!r}")
 
 
+def _strain_row(model: ArmModel, x_s: float) -> np.ndarray:
+    """The row r with strain = r . x at x_s [m] for ``model``'s state: -(h/2) phi_i''(x_s) on each
+    modal coordinate q_i, 0 elsewhere."""
+    row = np.zeros(model.n_states)
+    row[2::2] = -(model.params.thickness / 2) * model.modes.curvature(np.array([x_s]))[:, 0]
+    return row
+
+
+def _kalman_gain(F, H, Q, R) -> np.ndarray:
+    """The steady-state Kalman gain (current-estimate form) of x+ = F x + w, y = H x + v."""
+    P = scipy.linalg.solve_discrete_are(F.T, H.T, Q, R)
+    return P @ H.T @ np.linalg.inv(H @ P @ H.T + R)
+
+
 class SensorChain:
     """``measure(k, x, u_applied)`` for :func:`~flexarm_lib.simulator.simulate`: the controller's
     view of the state, rebuilt from the encoder and the filtered, noisy strain. It needs nothing
@@ -117,6 +135,8 @@ class SensorChain:
     """
 
     memory = ("filtered", "xhat", "prev")
+    #: the ``velocity`` settings this class implements
+    VELOCITIES = ("observer", "difference")
 
     def __init__(self, plant: ArmModel, control: ArmModel, spec: SensorSpec, delta: float,
                  velocity: str = "observer", disturbance_intensity: float = 1.0):
@@ -124,21 +144,16 @@ class SensorChain:
         if not 0 < spec.strain_location < l:
             raise SensorError(f"strain_location must lie in (0, {l}) m, got {spec.strain_location!r}")
         self.spec, self.delta = spec, float(delta)
-        h = plant.params.thickness
-        xs = np.array([spec.strain_location])
-        n = plant.n_states
         self.row_angle = plant.C[1].copy()
-        self.row_strain = np.zeros(n)
-        self.row_strain[2::2] = -(h / 2) * plant.modes.curvature(xs)[:, 0]
-        self.strain_per_q1 = -(h / 2) * control.modes.curvature(xs)[0, 0]
+        self.row_strain = _strain_row(plant, spec.strain_location)
+        self.strain_per_q1 = _strain_row(control, spec.strain_location)[2]
         self.slope1 = control.slope_at_hub[0]
         self.resolution = 0.0 if spec.encoder_counts == 0 else 2 * math.pi / spec.encoder_counts
         self.alpha = 0.0 if spec.filter_cutoff_hz is None else \
             math.exp(-2 * math.pi * spec.filter_cutoff_hz * self.delta)
-        if velocity not in ("observer", "difference", "rig"):
-            raise SensorError(f"velocity must be 'observer', 'difference' or 'rig', got {velocity!r}")
-        if velocity == "rig" and type(self) is SensorChain:
-            raise SensorError("velocity='rig' is the RigObserver (simulate_with_sensors builds it)")
+        if velocity not in self.VELOCITIES:
+            raise SensorError(f"velocity must be {' or '.join(map(repr, self.VELOCITIES))} for "
+                              f"{type(self).__name__}, got {velocity!r}")
         self.velocity = velocity
         if velocity == "observer":
             self._design_observer(control, disturbance_intensity)
@@ -155,8 +170,7 @@ class SensorChain:
         r_q1 = max((self.spec.strain_noise / self.strain_per_q1) ** 2, 1e-14)
         R = np.diag([r_angle + self.slope1**2 * r_q1, r_q1])
         Q = qd * np.outer(Gam, Gam) + 1e-14 * np.eye(4)
-        P = scipy.linalg.solve_discrete_are(Phi.T, C.T, Q, R)
-        self.obs = (Phi, Gam, C, P @ C.T @ np.linalg.inv(C @ P @ C.T + R))
+        self.obs = (Phi, Gam, C, _kalman_gain(Phi, C, Q, R))
 
     def reset(self) -> None:
         self.rng = np.random.default_rng(self.spec.seed)
@@ -224,11 +238,11 @@ class RigObserver(SensorChain):
     """
 
     memory = ("filtered", "xi")
+    VELOCITIES = ("rig",)
 
     def __init__(self, plant: ArmModel, control: ArmModel, spec: SensorSpec, delta: float,
                  design_modes: int = 2, disturbance_intensity: float = 0.1):
-        super().__init__(plant, control, spec, delta, velocity="difference")
-        self.velocity = "rig"
+        super().__init__(plant, control, spec, delta, velocity="rig")
         self.design_modes = integer("design_modes", design_modes, 1, plant.n_modes, SensorError)
         qd = finite_number("disturbance_intensity", disturbance_intensity, SensorError, positive=True,
                            unit="N^2 m^2/s")
@@ -236,11 +250,7 @@ class RigObserver(SensorChain):
         om = arm_model(control.params, self.design_modes) if self.design_modes > 1 else control
         nm = om.n_states
         Phi, Gam = zoh(om.A, om.B, self.delta)
-        h = om.params.thickness
-        srow = np.zeros(nm)
-        srow[2::2] = -(h / 2) * om.modes.curvature(np.array([spec.strain_location]))[:, 0]
-        if self.design_modes == 1:                  # the control model's own mode-1 strain
-            srow[2] = self.strain_per_q1
+        srow = _strain_row(om, spec.strain_location)
         a = self.alpha
         n = nm + 2                                  # [x (nm), d, f(T - delta)]
         F = np.zeros((n, n))
@@ -255,8 +265,7 @@ class RigObserver(SensorChain):
         R = np.diag([r_angle, r_strain])
         Q = 1e-14 * np.eye(n)
         Q[nm, nm] = qd * self.delta
-        P = scipy.linalg.solve_discrete_are(F.T, H.T, Q, R)
-        self.rig = (F, G, H, P @ H.T @ np.linalg.inv(H @ P @ H.T + R))
+        self.rig = (F, G, H, _kalman_gain(F, H, Q, R))
         self.design_model = om
 
     def reset(self) -> None:
@@ -291,18 +300,20 @@ def modal_rms(result, plant: ArmModel, window=None) -> np.ndarray:
 
 def simulate_with_sensors(plant: ArmModel, control: ArmModel, controller, spec: SensorSpec,
                           t_final: float, x0, disturbance=None, velocity: str = "observer",
-                          disturbance_intensity: float | None = None, **kwargs):
+                          disturbance_intensity: float | None = None, design_modes: int = 2,
+                          **kwargs):
     """:func:`~flexarm_lib.simulator.simulate` with the controller seeing the rig's sensors.
 
     Builds the :class:`SensorChain` for ``controller`` (its delta; simulate passes the applied torque for the
     observer) and passes it as ``measure``; ``velocity="rig"`` builds the :class:`RigObserver`
     of notebook 07 instead. ``disturbance_intensity``: the observer's process noise (default
-    1e-4 N^2 m^2 per sample for the one-mode observer, 0.1 N^2 m^2/s for the RigObserver).
+    1e-4 N^2 m^2 per sample for the one-mode observer, 0.1 N^2 m^2/s for the RigObserver);
+    ``design_modes``: the RigObserver's flexible modes (ignored by the other chains).
     Raises SimulationError if the loop diverges.
     """
     from .simulator import simulate
     if velocity == "rig":
-        chain = RigObserver(plant, control, spec, controller.delta,
+        chain = RigObserver(plant, control, spec, controller.delta, design_modes=design_modes,
                             **({} if disturbance_intensity is None else
                                {"disturbance_intensity": disturbance_intensity}))
     else:

@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from .controllers import CONTROLLERS, SMCDE
+from .estimators import DEFAULT_BANDWIDTH, ESTIMATORS
 from .metrics import validity_warnings
 from .modes import hub_beam_modes
 from .parameters import ArmParameters
@@ -382,6 +383,8 @@ def explorer_title(values: dict) -> str:
     cls = CONTROLLERS.get(values["controller"])
     est = f", Taylor order {int(values['taylor_order'])}" if cls is not None and \
         issubclass(cls, SMCDE) else ""
+    if cls is not None and cls.__name__ in ESTIMATORS and not issubclass(cls, SMCDE):
+        est = f", ω_b = {values.get('estimator_bandwidth') or DEFAULT_BANDWIDTH:.3g} rad/s"
     from .scenarios import get_scenario
     k = get_scenario("fig5").k
     return (f"{values['controller']}: k = {k:g} N m, {law}, δ = {values['delta_ms']:.3g} ms{est}\n"
@@ -516,15 +519,14 @@ class EstimatorExplorer(DeltaFrequencyExplorer):
     omega_o of ESO, omega_f of UDE) [rad/s]; the controller buttons switch between SMCDE and
     its successors on the same runs (notebook 07)."""
 
-    def __init__(self, estimator_bandwidth: float = 300.0, **initial):
+    def __init__(self, estimator_bandwidth: float = DEFAULT_BANDWIDTH, **initial):
         initial.setdefault("controller", "ESO")
-        super().__init__(**initial)
+        super().__init__(estimator_bandwidth=estimator_bandwidth, **initial)   # the first run uses it
         self.controls["estimator_bandwidth"] = W.FloatLogSlider(
             value=estimator_bandwidth, base=10, min=1, max=np.log10(3000), step=0.05,
             description="ω_b [rad/s]", readout_format=".3g", continuous_update=False,
             style={"description_width": "initial"})
         self.controls["estimator_bandwidth"].add_class("flexarm-estimator-bandwidth")
-        self.draw(**{**EXPLORER_DEFAULTS, **initial, "estimator_bandwidth": estimator_bandwidth})
 
     def controls_row(self) -> W.Widget:
         row = super().controls_row()

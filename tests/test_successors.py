@@ -98,7 +98,7 @@ def test_loop_matrix_of_smc_contains_the_analytic_closed_loop(models):
     cm, _, _ = models
     ctl = fl.SMC(cm, boundary=0.05)
     Phi, Gam = fl.simulator.zoh(cm.A, cm.B, ctl.delta)
-    K = cm.B.size and ctl.surface.equivalent_control_gains(cm) - ctl.k / ctl.boundary * ctl.surface.vector
+    K = ctl.surface.equivalent_control_gains(cm) - ctl.k / ctl.boundary * ctl.surface.vector   # u = K x in the layer
     analytic = np.sort_complex(np.linalg.eigvals(Phi + np.outer(Gam, K)))
     ev = fl.loop_eigenvalues(cm, ctl)
     big = np.sort_complex(ev[np.abs(ev) > 1e-6])
@@ -145,6 +145,17 @@ def test_small_inertia_errors_keep_the_loop_stable(models):
     for factor in (0.9, 1.1, 1.25):
         assert fl.dominant_eigenvalue(fl.perturbed_model(cm, inertia=factor),
                                       fl.SMCDE(cm, boundary=0.05))["rho"] <= 1 + 1e-9
+
+
+def test_loop_matrix_leaves_the_objects_it_linearises_as_they_were(models):
+    cm, _, p3 = models
+    spec = fl.SensorSpec.rig()
+    chain, ctl = fl.RigObserver(p3, cm, spec, 1e-3), fl.SMCDE(cm, boundary=0.05)
+    before = fl.simulate(p3, ctl, 0.5, None, fl.sine_disturbance(0.5, 4.15), measure=chain).u_k
+    fl.loop_matrix(p3, ctl, chain)
+    assert chain.resolution == 2 * math.pi / spec.encoder_counts     # quantisation still on
+    after = fl.simulate(p3, ctl, 0.5, None, fl.sine_disturbance(0.5, 4.15), measure=chain).u_k
+    np.testing.assert_array_equal(before, after)
 
 
 def test_loop_matrix_needs_declared_memory(models):
