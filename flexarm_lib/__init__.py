@@ -83,7 +83,15 @@ from .scenarios import (
     run_scenario,
     scenario_names,
 )
-from .sensors import RigObserver, SensorChain, SensorError, SensorSpec, modal_rms, simulate_with_sensors
+from .sensors import (
+    QUANTISED_NOTE,
+    RigObserver,
+    SensorChain,
+    SensorError,
+    SensorSpec,
+    modal_rms,
+    simulate_with_sensors,
+)
 from .simulator import SimulationError, SimulationResult, simulate
 
 __all__ = [
@@ -103,5 +111,5 @@ __all__ = [
     "SweepError", "SweepResult", "estimation_error_law", "DOB", "ESO", "UDE", "ESTIMATORS",
     "prediction_filter", "modal_rms", "SensorChain",
     "SensorError", "SensorSpec", "simulate_with_sensors", "RigObserver", "LoopError", "loop_matrix",
-    "loop_eigenvalues", "dominant_eigenvalue", "arm_animation_html", "arm_positions",
+    "loop_eigenvalues", "dominant_eigenvalue", "arm_animation_html", "arm_positions", "QUANTISED_NOTE",
 ]

@@ -35,7 +35,16 @@ from .exceptions import FlexarmError
 from .models import ArmModel, arm_model
 
 __all__ = ["SensorError", "SensorSpec", "SensorChain", "RigObserver", "modal_rms",
-           "simulate_with_sensors"]
+           "simulate_with_sensors", "QUANTISED_NOTE"]
+
+#: The line a notebook prints above the numbers of a run with a quantised encoder. Such a run is
+#: one realisation of the rounding: a last-bit difference in a sum (a NumPy or SciPy build other
+#: than the lock file's: SciPy's matrix exponential, NumPy's hyperbolic functions) moves the
+#: angle across an encoder count a sample earlier or later, and from there the run, by a few per
+#: cent (notebook 07). The lock file's builds reproduce every digit; for the lower bounds of
+#: requirements.txt the test masks the output from this line on (tests/nbval_sanitize_builds.cfg),
+#: and the claims are checked in cells of their own.
+QUANTISED_NOTE = "[quantised encoder: one realisation of the rounding; read two digits]"
 
 
 class SensorError(FlexarmError):
