@@ -99,6 +99,10 @@ def test_solutions_are_closed_until_opened(built, page):
 
 def test_landing_page_reaches_every_notebook(built, page):
     _open(page, built["site"] / "index.html")
+    # index.html is a meta refresh to book/index.html: read the page it leads to once that has
+    # loaded (under load the redirect's own "load" came first and main was half parsed)
+    page.wait_for_url("**/book/index.html")
+    page.wait_for_load_state("load")
     text = page.inner_text("main")
     for phrase in ("The notebooks", "verdict scoreboard", "60 min", "contradicted"):
         assert phrase in text
