@@ -57,12 +57,13 @@ def test_base_file_masks_no_number():
 def test_claims_on_quantised_runs_are_checked_everywhere():
     """Under the lower bounds the claims cell of notebook 07 keeps its claims, and only cells that
     print the note lose anything."""
-    patterns = _patterns("nbval_sanitize.cfg", "nbval_sanitize_builds.cfg")
+    base = _patterns("nbval_sanitize.cfg")
+    patterns = base + _patterns("nbval_sanitize_builds.cfg")
     kept = []
     for path in sorted(NOTEBOOKS.glob("*.ipynb")):
         for text in _stream_texts(path):
             masked = _sanitize(text, patterns)
-            assert masked == _sanitize(text, _patterns("nbval_sanitize.cfg")) or fl.QUANTISED_NOTE in text
+            assert masked == _sanitize(text, base) or fl.QUANTISED_NOTE in text
             kept.append(masked)
     kept = "\n".join(kept)
     for claim in ("all eight cases meet both targets: True", "largest ratio below 2: True",
