@@ -87,10 +87,12 @@ nbval: $(STAMP)
 
 ## Re-execute every notebook in place (after a library change), top to bottom.
 ## No widget state is stored: an explorer shows a still and a "run the notebook" line until run.
+## tools/tidy_notebooks.py then drops the execution timestamps (diff noise).
 notebooks: $(STAMP)
 	cd notebooks && for nb in *.ipynb; do \
 		../$(BIN)/jupyter nbconvert --to notebook --execute --inplace \
 		--ExecutePreprocessor.store_widget_state=False "$$nb" || exit 1; done
+	$(BIN)/python tools/tidy_notebooks.py notebooks/*.ipynb
 
 ## Speed ratios against baselines (see benchmarks/bench.py; --full for all 1024 single runs).
 bench: $(STAMP)
@@ -122,7 +124,4 @@ test-oldest:
 	$(OLDEST)/bin/python -m pip install --quiet --no-deps -e .
 	$(OLDEST)/bin/python -m pip list --format=freeze | grep -i -E "^($$(sed 's/==.*//' $(OLDEST)/oldest.txt | paste -sd'|'))=="
 	$(OLDEST)/bin/python -m pytest tests -q --deselect tests/test_browser.py --deselect tests/test_publish.py
-	# quantised-encoder runs are one realisation of the rounding: their digits hold on the lock
-	# file's builds only (tests/nbval_sanitize_builds.cfg, notebook 07)
-	cat tests/nbval_sanitize.cfg tests/nbval_sanitize_builds.cfg > $(OLDEST)/nbval_sanitize.cfg
-	$(OLDEST)/bin/python -m pytest $(NBVAL_COMMON) --nbval-sanitize-with $(OLDEST)/nbval_sanitize.cfg
+	$(OLDEST)/bin/python -m pytest $(NBVAL_ARGS)

@@ -41,9 +41,9 @@ __all__ = ["SensorError", "SensorSpec", "SensorChain", "RigObserver", "modal_rms
 #: one realisation of the rounding: a last-bit difference in a sum (a NumPy or SciPy build other
 #: than the lock file's: SciPy's matrix exponential, NumPy's hyperbolic functions) moves the
 #: angle across an encoder count a sample earlier or later, and from there the run, by a few per
-#: cent (notebook 07). The lock file's builds reproduce every digit; for the lower bounds of
-#: requirements.txt the test masks the output from this line on (tests/nbval_sanitize_builds.cfg),
-#: and the claims are checked in cells of their own.
+#: cent (notebook 07); the same builds on another CPU do it too. The notebook tests mask the
+#: output from this line on (tests/nbval_sanitize.cfg), and the claims are checked in cells of
+#: their own.
 QUANTISED_NOTE = "[quantised encoder: one realisation of the rounding; read two digits]"
 
 

@@ -5,6 +5,7 @@ notebooks/."""
 import json
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -133,3 +134,51 @@ def test_every_module_declares_its_public_names():
         assert all(hasattr(module, n) for n in module.__all__), path.name
         if path.stem != "__main__":
             assert defined <= set(module.__all__), (path.name, defined - set(module.__all__))
+
+
+def _markdown_lines(path):
+    for i, cell in enumerate(cells(path)):
+        if cell["cell_type"] == "markdown":
+            yield i, source(cell).split("\n")
+
+
+def math_faults(path):
+    """Two ways a formula turns into raw TeX on the site, the slides and the PDFs (markdown reads
+    it before MathJax does): a line inside inline math that begins with '+ ', '- ' or '* ' (a list
+    item), and a display block '$$' glued to the line above (it stays inside the paragraph)."""
+    found = []
+    for i, lines in _markdown_lines(path):
+        dollars = 0
+        for j, line in enumerate(lines):
+            if dollars % 2 == 1 and re.match(r"\s*[-+*] ", line):
+                found.append(f"cell {i} line {j + 1}: starts a list item inside inline math")
+            above = lines[j - 1].strip() if j else ""
+            if line.strip().startswith("$$") and above and not above.endswith("$$"):
+                found.append(f"cell {i} line {j + 1}: display math with no blank line above")
+            dollars += line.replace("$$", "").count("$")
+    return found
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_math_survives_markdown(path):
+    assert math_faults(path) == []
+
+
+def test_math_rules_find_the_faults():
+    """The rule above, on the two faults it is there for (so that it can fail)."""
+    import tempfile
+    bad = {"cells": [{"cell_type": "markdown", "metadata": {}, "source":
+                      "text $a\n+ b$ and\nthen\n$$x$$\n"}]}
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "99_bad.ipynb"
+        path.write_text(json.dumps(bad))
+        found = math_faults(path)
+    assert len(found) == 2 and "line 2: starts a list item" in found[0] and "line 4: display" in found[1]
+
+
+def test_notebooks_are_tidy():
+    """Stored notebooks carry no execution timestamps (make notebooks runs tools/tidy_notebooks.py)."""
+    out = subprocess.run([sys.executable, str(ROOT / "tools" / "tidy_notebooks.py"), "--check",
+                          *map(str, NOTEBOOKS), str(ROOT / "app" / "explorer.ipynb")],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout

@@ -1,10 +1,10 @@
-"""The nbval sanitize files: what `make test-oldest` masks, and what it still checks.
+"""The nbval sanitize file: what the notebook tests mask, and what they still check.
 
 Runs with a quantised encoder are one realisation of the rounding (notebook 07): their digits
-hold on the lock file's builds only, so under the lower bounds of requirements.txt the output of
-a cell is masked from the line ``fl.QUANTISED_NOTE`` on. These tests pin that mask to the
-library's note (so neither can drift) and check that the claims made on those runs stay outside
-it, i.e. are compared in every environment.
+change with the NumPy/SciPy build and with the CPU, so the output of a cell is masked from the
+line ``fl.QUANTISED_NOTE`` on. These tests pin that mask to the library's note (so neither can
+drift), check that it touches no other number, and that the claims made on those runs stay
+outside it, i.e. are compared.
 """
 import json
 import pathlib
@@ -36,8 +36,12 @@ def _stream_texts(path):
             yield text
 
 
-def test_builds_mask_starts_at_the_note():
-    patterns = _patterns("nbval_sanitize_builds.cfg")
+def _quantised_mask():
+    return [p for p in _patterns("nbval_sanitize.cfg") if "quantised" in p[0]]
+
+
+def test_mask_starts_at_the_note():
+    patterns = _quantised_mask()
     assert len(patterns) == 1
     text = "ideal 1.108\n" + fl.QUANTISED_NOTE + "\nrig 1.529\nrig 2.124\n"
     masked = _sanitize(text, patterns)
@@ -46,19 +50,21 @@ def test_builds_mask_starts_at_the_note():
     assert _sanitize("ideal 1.108\nrig 1.529\n", patterns) == "ideal 1.108\nrig 1.529\n"
 
 
-def test_base_file_masks_no_number():
-    """The file every environment uses leaves the printed numbers alone."""
+def test_mask_spares_every_other_number():
+    """Outside a quantised run's output the file leaves the printed numbers alone."""
     patterns = _patterns("nbval_sanitize.cfg")
     for path in sorted(NOTEBOOKS.glob("*.ipynb")):
         for text in _stream_texts(path):
+            if fl.QUANTISED_NOTE in text:
+                text = text.split(fl.QUANTISED_NOTE)[0]
             assert re.findall(r"\d+\.\d+", _sanitize(text, patterns)) == re.findall(r"\d+\.\d+", text)
 
 
 def test_claims_on_quantised_runs_are_checked_everywhere():
-    """Under the lower bounds the claims cell of notebook 07 keeps its claims, and only cells that
-    print the note lose anything."""
-    base = _patterns("nbval_sanitize.cfg")
-    patterns = base + _patterns("nbval_sanitize_builds.cfg")
+    """The claims cell of notebook 07 keeps its claims, and only cells that print the note lose
+    anything."""
+    patterns = _patterns("nbval_sanitize.cfg")
+    base = [p for p in patterns if p not in _quantised_mask()]
     kept = []
     for path in sorted(NOTEBOOKS.glob("*.ipynb")):
         for text in _stream_texts(path):
