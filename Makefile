@@ -87,12 +87,15 @@ nbval: $(STAMP)
 
 ## Re-execute every notebook in place (after a library change), top to bottom.
 ## No widget state is stored: an explorer shows a still and a "run the notebook" line until run.
-## tools/tidy_notebooks.py then drops the execution timestamps (diff noise).
+## tools/tidy_notebooks.py then drops the execution timestamps (diff noise), tools/folding.py
+## folds the answers of predict exercises, tools/slides.py writes the slide metadata.
 notebooks: $(STAMP)
 	cd notebooks && for nb in *.ipynb; do \
 		../$(BIN)/jupyter nbconvert --to notebook --execute --inplace \
 		--ExecutePreprocessor.store_widget_state=False "$$nb" || exit 1; done
 	$(BIN)/python tools/tidy_notebooks.py notebooks/*.ipynb
+	$(BIN)/python tools/folding.py notebooks/[0-9][0-9]_*.ipynb
+	$(BIN)/python tools/slides.py notebooks/[0-9][0-9]_*.ipynb
 
 ## Speed ratios against baselines (see benchmarks/bench.py; --full for all 1024 single runs).
 bench: $(STAMP)

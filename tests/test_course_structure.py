@@ -182,3 +182,40 @@ def test_notebooks_are_tidy():
                           *map(str, NOTEBOOKS), str(ROOT / "app" / "explorer.ipynb")],
                          capture_output=True, text=True)
     assert out.returncode == 0, out.stdout
+
+
+def _predict_answers(path):
+    """(exercise, answer cell) of every predict exercise, found here by its heading: the answer is
+    the first code cell after the heading."""
+    cs = cells(path)
+    for i, cell in enumerate(cs):
+        if cell["cell_type"] == "markdown":
+            for m in EXERCISE.finditer(source(cell)):
+                if m.group(3) == "predict then run":
+                    yield f"{m.group(1)}.{m.group(2)}", next(c for c in cs[i + 1:] if c["cell_type"] == "code")
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_predict_answers_are_folded(path):
+    """A student predicts before the answer shows: its output is folded in JupyterLab, on the
+    site (hide-output) and in the deck (a sub-slide of its own); the output is still stored, so
+    nbval checks it."""
+    for number, cell in _predict_answers(path):
+        meta = cell["metadata"]
+        assert cell["outputs"], number
+        assert meta.get("jupyter", {}).get("outputs_hidden") is True, f"{number}: open in JupyterLab"
+        assert "hide-output" in meta.get("tags", []), f"{number}: open on the site and in the handout"
+        assert meta.get("slideshow", {}).get("slide_type") == "subslide", f"{number}: on the question's slide"
+
+
+def test_course_has_predict_exercises():
+    assert sum(1 for p in NOTEBOOKS for _ in _predict_answers(p)) >= 7
+
+
+@pytest.mark.parametrize("tool", ["folding.py", "slides.py"])
+def test_notebook_metadata_follows_the_rules(tool):
+    """The folding and slide metadata are what the tools' rules give (make notebooks writes them):
+    a hand edit or a new cell without them fails here."""
+    out = subprocess.run([sys.executable, str(ROOT / "tools" / tool), "--check", *map(str, NOTEBOOKS)],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr

@@ -1,6 +1,7 @@
 """Slide metadata for the course notebooks (``slideshow.slide_type``), from their structure.
 
-    python tools/slides.py notebooks/*.ipynb     # writes the metadata into the notebooks
+    python tools/slides.py notebooks/[0-9][0-9]_*.ipynb           # writes the metadata
+    python tools/slides.py --check notebooks/[0-9][0-9]_*.ipynb   # fails if a notebook differs
 
 One rule set, so every deck has the same shape and a lecturer can still edit a cell's type by
 hand in JupyterLab (Property Inspector) afterwards:
@@ -10,6 +11,8 @@ hand in JupyterLab (Property Inspector) afterwards:
 * a markdown cell with a display equation (a derivation) is a sub-slide of its section;
 * a code cell that draws a figure is a sub-slide (one figure per slide); other outputs follow
   on the slide they belong to;
+* the answer of a "predict then run" exercise (tools/folding.py) is a sub-slide of its own, so
+  the class predicts before the next key press shows it;
 * verdicts (``**Verdict``) become speaker notes; solutions (``<details>``), the students' stubs,
   the hidden solution cells and the import cell are skipped;
 * "Key takeaways" is the last slide.
@@ -21,8 +24,10 @@ from __future__ import annotations
 import json
 import sys
 
+from folding import predict_answers
 
-def slide_type(cell: dict, index_of_first_code: int, i: int) -> str:
+
+def slide_type(cell: dict, index_of_first_code: int, i: int, answers=()) -> str:
     src = "".join(cell["source"]).lstrip()
     tags = cell.get("metadata", {}).get("tags", [])
     if cell["cell_type"] == "markdown":
@@ -40,28 +45,37 @@ def slide_type(cell: dict, index_of_first_code: int, i: int) -> str:
     if i == index_of_first_code or "solution" in tags or "# your code here" in src:
         return "skip"
     images = any("image/png" in o.get("data", {}) for o in cell.get("outputs", []))
-    return "subslide" if images else "-"
+    return "subslide" if images or i in answers else "-"
 
 
 def apply(nb: dict) -> dict:
     cells = nb["cells"]
     first_code = next((i for i, c in enumerate(cells) if c["cell_type"] == "code"), -1)
+    answers = predict_answers(cells)
     for i, cell in enumerate(cells):
-        cell.setdefault("metadata", {})["slideshow"] = {"slide_type": slide_type(cell, first_code, i)}
+        cell.setdefault("metadata", {})["slideshow"] = {"slide_type": slide_type(cell, first_code, i, answers)}
     return nb
 
 
-def main(paths: list[str]) -> int:
-    for path in paths:
+def main(argv: list[str]) -> int:
+    check = "--check" in argv
+    stale = []
+    for path in (a for a in argv if a != "--check"):
         with open(path, encoding="utf-8") as fh:
-            nb = json.load(fh)
-        apply(nb)
+            text = fh.read()
+        nb = apply(json.loads(text))
+        new = json.dumps(nb, indent=1, ensure_ascii=False) + "\n"
+        if new == text or check:
+            stale += [path] if new != text else []
+            continue
         with open(path, "w", encoding="utf-8") as fh:
-            json.dump(nb, fh, indent=1, ensure_ascii=False)
-            fh.write("\n")
+            fh.write(new)
         kinds = [c["metadata"]["slideshow"]["slide_type"] for c in nb["cells"]]
         print(f"{path}: {kinds.count('slide')} slides, {kinds.count('subslide')} sub-slides, "
               f"{kinds.count('notes')} notes, {kinds.count('skip')} skipped")
+    if stale:
+        print("slide metadata differs from the rules (run tools/slides.py):", ", ".join(stale))
+        return 1
     return 0
 
 
