@@ -13,7 +13,8 @@ export MPLBACKEND := Agg
 NBVAL_COMMON = -q --nbval --nbval-current-env -p no:cacheprovider notebooks
 NBVAL_ARGS = $(NBVAL_COMMON) --nbval-sanitize-with tests/nbval_sanitize.cfg
 
-.PHONY: setup lab test unit lint nbval notebooks bench app clean lock test-oldest site slides handout test-binder
+.PHONY: setup lab test unit lint nbval notebooks bench app clean lock test-oldest site slides handout test-binder \
+	assignments test-assignments
 
 setup: $(STAMP)
 
@@ -56,6 +57,15 @@ slides: $(STAMP)
 
 handout: $(STAMP)
 	$(BIN)/python tools/publish.py handout
+
+## The graded edition (nbgrader, tools/assignments.py): the instructor's sources and the students'
+## releases of notebooks 01-07 in out/assignments/. test-assignments also grades two submissions
+## of each (the solutions: full marks; the untouched release: zero), which runs every notebook twice.
+assignments: $(STAMP)
+	$(BIN)/python tools/assignments.py
+
+test-assignments: $(STAMP)
+	FLEXARM_AUTOGRADE=1 $(BIN)/python -m pytest -q tests/test_assignments.py
 
 ## What repo2docker (BinderHub, a JupyterHub image) does with binder/, in a fresh environment
 ## .venv-binder, then nbval there: the class launch builds and runs the course.
