@@ -146,7 +146,7 @@ def test_autograde_full_marks_for_the_solutions_zero_for_the_stubs(course):
             printed = _check_outputs(course / "autograded" / student / path.stem / path.name)
             for gid, text in printed.items():
                 if student == "instructor":
-                    assert text.startswith("Correct"), (path.stem, gid, text)
+                    assert re.match(r"(Exercise [\d.]+: )?Correct\b", text), (path.stem, gid, text)
                     continue
                 # the feedback the untouched stub gets is the checker's own message for that stub
                 namespace = {"exercises": exercises, "np": np, "fl": fl}

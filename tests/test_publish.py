@@ -150,15 +150,16 @@ def test_slides_have_slides_and_typeset_math(built, page):
 
 
 def test_handout_pdfs(built, tmp_path):
-    pdfs = sorted(built["handout"].glob("*.pdf"))
-    assert [p.stem for p in pdfs] == NOTEBOOKS
-    for pdf in pdfs:
-        data = pdf.read_bytes()
-        assert data.startswith(b"%PDF")
-        pages = len(re.findall(rb"/Type\s*/Page(?![s\w])", data))
-        assert 2 <= pages <= 60, f"{pdf.name}: {pages} pages"
+    for edition in publish.EDITIONS:
+        pdfs = sorted((built["handout"] / edition).glob("*.pdf"))
+        assert [p.stem for p in pdfs] == NOTEBOOKS, edition
+        for pdf in pdfs:
+            data = pdf.read_bytes()
+            assert data.startswith(b"%PDF")
+            pages = len(re.findall(rb"/Type\s*/Page(?![s\w])", data))
+            assert 2 <= pages <= 60, f"{edition}/{pdf.name}: {pages} pages"
     _need(shutil.which("pdftoppm") is not None, "pdftoppm (poppler-utils) is not installed")
-    first = pdfs[3]
+    first = sorted((built["handout"] / "student").glob("*.pdf"))[3]
     subprocess.run(["pdftoppm", "-png", "-r", "40", "-f", "1", "-l", "1", str(first), str(tmp_path / "p")],
                    check=True)
     png = next(tmp_path.glob("p*.png"))
@@ -167,3 +168,53 @@ def test_handout_pdfs(built, tmp_path):
     pixels = np.asarray(Image.open(png).convert("L"))
     assert pixels.shape[0] > pixels.shape[1] > 200          # an A4 page, portrait
     assert (pixels < 128).mean() > 0.01, "the first page is blank"
+
+
+def _letters(text):
+    return re.sub(r"[^A-Za-z0-9]", "", text)
+
+
+def _solution_outputs(stem):
+    """The first telling line printed by each solution cell of a notebook (from its stored outputs)."""
+    import json
+    cells = json.loads((ROOT / "notebooks" / f"{stem}.ipynb").read_text())["cells"]
+    printed = lambda c: [ln for o in c.get("outputs", []) if o.get("output_type") == "stream"  # noqa: E731
+                         for ln in "".join(o["text"]).splitlines()]
+    elsewhere = {_letters(ln) for c in cells if "solution" not in c["metadata"].get("tags", [])
+                 for ln in printed(c) + "".join(c["source"]).splitlines()}
+    for cell in cells:
+        if "solution" in cell["metadata"].get("tags", []):
+            lines = [ln for ln in printed(cell) if len(_letters(ln)) >= 15 and _letters(ln) not in elsewhere]
+            if lines:
+                yield lines[0]
+
+
+def test_student_handout_gives_no_answer_away(built):
+    """Every solution cell's printed output is absent from the student's PDF and present in the
+    instructor's; the student's has no empty "Solution" or "Show code cell" stub."""
+    _need(shutil.which("pdftotext") is not None, "pdftotext (poppler-utils) is not installed")
+    probes = 0
+    for stem in NOTEBOOKS:
+        text = {e: subprocess.run(["pdftotext", str(built["handout"] / e / f"{stem}.pdf"), "-"],
+                                  capture_output=True, text=True, check=True).stdout for e in publish.EDITIONS}
+        assert not re.search(r"^Solution\s*$|Show code cell", text["student"], re.M), stem
+        for line in _solution_outputs(stem):
+            probes += 1
+            assert _letters(line) not in _letters(text["student"]), (stem, line)
+            assert _letters(line) in _letters(text["instructor"]), (stem, line)
+    assert probes >= 7
+
+
+def test_printed_code_and_tables_fit_the_page(built, page):
+    """In print media (the handout's rules) no code block, output or table is wider than its box."""
+    page.set_viewport_size({"width": 794, "height": 1123})        # A4 at 96 dpi
+    for stem in NOTEBOOKS:
+        page.goto((built["site"] / "notebooks" / f"{stem}.html").as_uri())
+        page.add_style_tag(content=publish.PRINT_CSS)
+        page.emulate_media(media="print")
+        cut = page.evaluate("""() => [...document.querySelectorAll('pre, table')]
+            .filter(e => e.offsetParent !== null && e.scrollWidth > e.clientWidth + 1)
+            .map(e => e.textContent.slice(0, 60))""")
+        page.emulate_media(media="screen")
+        assert cut == [], f"{stem}: {len(cut)} cut, e.g. {cut[:2]}"
+    page.set_viewport_size({"width": 1280, "height": 900})

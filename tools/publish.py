@@ -2,7 +2,7 @@
 
     python tools/publish.py site      # out/site/index.html      (Jupyter Book 1, no execution)
     python tools/publish.py slides    # out/slides/index.html    (reveal.js decks, nbconvert)
-    python tools/publish.py handout   # out/handout/*.pdf        (Chromium prints the site pages)
+    python tools/publish.py handout   # out/handout/{student,instructor}/*.pdf (Chromium prints the site)
 
 Every JavaScript asset comes from npm packages pinned in book/package-lock.json (installed with
 ``npm ci`` into book/node_modules) and is copied next to the pages that use it; nothing is
@@ -131,7 +131,38 @@ def slides(out: Path = OUT / "slides") -> Path:
 
 
 # ---------------------------------------------------------------------------------- handout
+#: Print rules of both editions: code and printed tables wrap inside the page instead of being
+#: cut at the right margin, and the theme's toggles and buttons are not printed.
+PRINT_CSS = """
+@media print {
+  pre, .highlight pre, .output pre { white-space: pre-wrap !important; overflow-wrap: anywhere;
+                                     overflow: visible !important; }
+  .cell_output, .cell_input, div.highlight { overflow: visible !important; max-width: 100% !important; }
+  table { table-layout: fixed; width: 100% !important; overflow-wrap: anywhere; }
+  .toggle-details__summary, .headerlink, .header-article__inner, .prev-next-area { display: none !important; }
+}
+"""
+#: The students' edition leaves out every solution: the <details> blocks, the cells tagged
+#: solution (source and output), and the folded outputs of the predictions (myst-nb's hidden
+#: outputs), with their toggles: no empty "Solution" or "Show code cell output" stub on paper.
+STUDENT_JS = """() => {
+  document.querySelectorAll('.cell.tag_solution, details.hide.below-input, details.hide.above-output')
+    .forEach(e => e.remove());
+  document.querySelectorAll('details').forEach(d => {
+    if (d.querySelector(':scope > summary')?.textContent.trim().startsWith('Solution')) d.remove(); });
+}"""
+#: The instructors' edition opens every solution and every folded output.
+INSTRUCTOR_JS = """() => {
+  document.querySelectorAll('details').forEach(d => { d.open = true; });
+  document.querySelectorAll('details.hide > summary').forEach(s => s.remove());
+}"""
+EDITIONS = {"student": STUDENT_JS, "instructor": INSTRUCTOR_JS}
+
+
 def handout(out: Path = OUT / "handout", site_dir: Path = OUT / "site") -> Path:
+    """Two PDF editions per notebook, printed by Chromium from the site's pages:
+    ``student/NN.pdf`` (no solution, no solution output, no empty stub) and ``instructor/NN.pdf``
+    (every solution open)."""
     from playwright.sync_api import sync_playwright
 
     t0 = time.monotonic()
@@ -140,19 +171,25 @@ def handout(out: Path = OUT / "handout", site_dir: Path = OUT / "site") -> Path:
     if not Path(CHROMIUM).exists():
         raise PublishError(f"the handout is printed by Chromium: none at {CHROMIUM} (apt-get install chromium)")
     shutil.rmtree(out, ignore_errors=True)
-    out.mkdir(parents=True)
+    for edition in EDITIONS:
+        (out / edition).mkdir(parents=True)
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=["--no-sandbox"])
         page = browser.new_page()
         for nb in NOTEBOOKS:
-            page.goto((site_dir / "notebooks" / f"{nb.stem}.html").as_uri())
-            page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise")
-            page.evaluate("() => MathJax.startup.promise")
-            page.emulate_media(media="print")
-            page.pdf(path=str(out / f"{nb.stem}.pdf"), format="A4", print_background=True,
-                     margin={"top": "15mm", "bottom": "15mm", "left": "12mm", "right": "12mm"})
+            for edition, script in EDITIONS.items():
+                page.goto((site_dir / "notebooks" / f"{nb.stem}.html").as_uri())
+                page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise")
+                page.evaluate("() => MathJax.startup.promise")
+                page.add_style_tag(content=PRINT_CSS)
+                page.evaluate(script)
+                page.emulate_media(media="print")
+                page.pdf(path=str(out / edition / f"{nb.stem}.pdf"), format="A4", print_background=True,
+                         margin={"top": "15mm", "bottom": "15mm", "left": "12mm", "right": "12mm"})
+                page.emulate_media(media="screen")
         browser.close()
-    print(f"handout: {out} ({len(NOTEBOOKS)} PDFs, {_size(out)}, {time.monotonic() - t0:.0f} s)")
+    print(f"handout: {out} ({len(NOTEBOOKS)} notebooks x {len(EDITIONS)} editions, {_size(out)}, "
+          f"{time.monotonic() - t0:.0f} s)")
     return out
 
 
