@@ -84,6 +84,57 @@ def test_site_pages_work_offline(built, page):
             assert page.locator("main img").count() >= 2, f"{stem}: figures missing"
 
 
+#: TeX that shows as text when a formula was not typeset: a dollar, a backslash command, a
+#: braced sub- or superscript.
+RAW_TEX = re.compile(r"\$|\\(frac|begin|end|mathrm|left|right|omega|delta|phi|zeta|sum|tfrac|bigl|Bigl)\b|[_^]\{")
+#: Text nodes outside math, code and scripts, with every <details> opened first.
+PROSE_JS = """(mathSel) => {
+  document.querySelectorAll('details').forEach(d => { d.open = true; });
+  const skip = 'script, style, pre, code, textarea, ' + mathSel;
+  const walker = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT);
+  const out = [];
+  while (walker.nextNode()) {
+    const n = walker.currentNode;
+    if (n.parentElement && !n.parentElement.closest(skip) && n.textContent.trim()) out.push(n.textContent);
+  }
+  return out.join(' ');
+}"""
+
+
+def _raw_tex(text):
+    return sorted({text[max(0, m.start() - 30):m.end() + 30].replace("\n", " ") for m in RAW_TEX.finditer(text)})
+
+
+def test_no_raw_tex_on_any_site_page(built, page):
+    """Every formula of every page (solutions opened) is typeset: no TeX left in the prose, and no
+    MathJax error."""
+    pages = [built["site"] / "book" / "index.html"] + [built["site"] / "notebooks" / f"{s}.html" for s in NOTEBOOKS]
+    for path in pages:
+        _open(page, path)
+        page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise")
+        page.evaluate("() => { document.querySelectorAll('details').forEach(d => { d.open = true; }); }")
+        page.evaluate("() => MathJax.typesetPromise ? MathJax.typesetPromise() : MathJax.startup.promise")
+        prose = page.evaluate(PROSE_JS, "mjx-container")
+        assert _raw_tex(prose) == [], path.name
+        assert page.locator("mjx-merror").count() == 0, f"{path.name}: a MathJax error"
+
+
+def test_no_raw_tex_on_any_slide(built, page):
+    for deck in sorted(built["slides"].glob("*.slides.html")):
+        _open(page, deck)
+        page.wait_for_function("() => window.MathJax && MathJax.Hub && MathJax.Hub.queue.running === 0"
+                               " && MathJax.Hub.queue.pending === 0", timeout=30_000)
+        prose = page.evaluate(PROSE_JS, ".MathJax_CHTML, .MathJax_Preview, .MathJax_CHTML_Display, "
+                                        "[class^=MathJax], .reveal .notes, aside.notes")
+        assert _raw_tex(prose) == [], deck.name
+        assert page.locator(".MathJax_Error, merror").count() == 0, f"{deck.name}: a MathJax error"
+
+
+def test_raw_tex_pattern_finds_what_it_is_for():
+    assert _raw_tex("an equation $x$ here") and _raw_tex("the \\frac{a}{b} stays") and _raw_tex("x_{12}")
+    assert _raw_tex("a price of 12 euros, a file name_with underscore") == []
+
+
 def test_solutions_are_closed_until_opened(built, page):
     _open(page, built["site"] / "notebooks" / "03_sliding_mode_control.html")
     details = page.locator("main details")
