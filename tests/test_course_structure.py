@@ -219,3 +219,17 @@ def test_notebook_metadata_follows_the_rules(tool):
     out = subprocess.run([sys.executable, str(ROOT / "tools" / tool), "--check", *map(str, NOTEBOOKS)],
                          capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+@pytest.mark.parametrize("tool,key", [("folding.py", "jupyter"), ("slides.py", "slideshow")])
+def test_metadata_check_finds_a_hand_edit(tmp_path, tool, key):
+    nb = json.loads(NOTEBOOKS[3].read_text(encoding="utf-8"))
+    answers = [c for c in nb["cells"] if c["metadata"].get("jupyter", {}).get("outputs_hidden")]
+    answers[0]["metadata"].pop(key)
+    path = tmp_path / NOTEBOOKS[3].name
+    path.write_text(json.dumps(nb, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+    check = [sys.executable, str(ROOT / "tools" / tool), "--check", str(path)]
+    assert subprocess.run(check, capture_output=True).returncode == 1
+    subprocess.run([sys.executable, str(ROOT / "tools" / tool), str(path)], check=True)
+    assert subprocess.run(check, capture_output=True).returncode == 0
+    assert json.loads(path.read_text(encoding="utf-8")) == json.loads(NOTEBOOKS[3].read_text(encoding="utf-8"))

@@ -18,9 +18,10 @@ Only cell metadata changes; sources and outputs are untouched (nbval is unaffect
 """
 from __future__ import annotations
 
-import json
 import re
 import sys
+
+import nbrules
 
 EXERCISE = re.compile(r"^#+\s*Exercise (\d+)\.(\d+) \(([a-z ]+)\)", re.M)
 TAG = "hide-output"
@@ -63,21 +64,7 @@ def apply(nb: dict) -> dict:
 
 
 def main(argv: list[str]) -> int:
-    check = "--check" in argv
-    stale = []
-    for path in (a for a in argv if a != "--check"):
-        with open(path, encoding="utf-8") as fh:
-            text = fh.read()
-        new = json.dumps(apply(json.loads(text)), indent=1, ensure_ascii=False) + "\n"
-        if new != text:
-            stale.append(path)
-            if not check:
-                with open(path, "w", encoding="utf-8") as fh:
-                    fh.write(new)
-    if check and stale:
-        print("predict answers not folded as the rules say (run tools/folding.py):", ", ".join(stale))
-        return 1
-    return 0
+    return nbrules.run(argv, apply, "predict answers not folded as the rules say (run tools/folding.py)")
 
 
 if __name__ == "__main__":

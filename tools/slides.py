@@ -21,9 +21,9 @@ Only cell metadata changes; sources and outputs are untouched (nbval is unaffect
 """
 from __future__ import annotations
 
-import json
 import sys
 
+import nbrules
 from folding import predict_answers
 
 
@@ -58,25 +58,7 @@ def apply(nb: dict) -> dict:
 
 
 def main(argv: list[str]) -> int:
-    check = "--check" in argv
-    stale = []
-    for path in (a for a in argv if a != "--check"):
-        with open(path, encoding="utf-8") as fh:
-            text = fh.read()
-        nb = apply(json.loads(text))
-        new = json.dumps(nb, indent=1, ensure_ascii=False) + "\n"
-        if new == text or check:
-            stale += [path] if new != text else []
-            continue
-        with open(path, "w", encoding="utf-8") as fh:
-            fh.write(new)
-        kinds = [c["metadata"]["slideshow"]["slide_type"] for c in nb["cells"]]
-        print(f"{path}: {kinds.count('slide')} slides, {kinds.count('subslide')} sub-slides, "
-              f"{kinds.count('notes')} notes, {kinds.count('skip')} skipped")
-    if stale:
-        print("slide metadata differs from the rules (run tools/slides.py):", ", ".join(stale))
-        return 1
-    return 0
+    return nbrules.run(argv, apply, "slide metadata differs from the rules (run tools/slides.py)")
 
 
 if __name__ == "__main__":

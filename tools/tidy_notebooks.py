@@ -8,9 +8,9 @@ Usage: ``python tools/tidy_notebooks.py notebooks/*.ipynb`` (``--check`` only re
 """
 from __future__ import annotations
 
-import json
 import sys
-from pathlib import Path
+
+import nbrules
 
 
 def tidy(nb: dict) -> dict:
@@ -35,20 +35,7 @@ def tidy(nb: dict) -> dict:
 
 
 def main(argv: list[str]) -> int:
-    check = "--check" in argv
-    paths = [Path(a) for a in argv if a != "--check"]
-    untidy = []
-    for path in paths:
-        text = path.read_text(encoding="utf-8")
-        new = json.dumps(tidy(json.loads(text)), indent=1, ensure_ascii=False) + "\n"
-        if new != text:
-            untidy.append(str(path))
-            if not check:
-                path.write_text(new, encoding="utf-8")
-    if check and untidy:
-        print("not tidy (run python tools/tidy_notebooks.py on them):", ", ".join(untidy))
-        return 1
-    return 0
+    return nbrules.run(argv, tidy, "not tidy (run python tools/tidy_notebooks.py on them)")
 
 
 if __name__ == "__main__":
