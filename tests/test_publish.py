@@ -200,6 +200,56 @@ def test_slides_have_slides_and_typeset_math(built, page):
         assert page.failed == [], f"{deck.name}: failed requests: {page.failed[:3]}"
 
 
+DECK_MEASURE = """() => { const R = require('reveal.js/dist/reveal.js'); const s = R.getCurrentSlide();
+  const c = R.getConfig(), box = s.getBoundingClientRect(), scale = R.getScale();
+  const wide = [...s.querySelectorAll('pre, img, table, .MathJax_Display, .jp-OutputArea-output')]
+    .filter(e => e.scrollWidth > e.clientWidth + 2
+                 || e.getBoundingClientRect().right > box.left + c.width * scale + 2)
+    .map(e => e.tagName + ': ' + e.textContent.slice(0, 40));
+  return {where: R.getIndices(), tall: s.scrollHeight > c.height + 2, wide, last: R.isLastSlide()}; }"""
+
+
+@pytest.mark.parametrize("size", [(1280, 720), (1920, 1080)])
+def test_every_slide_fits_the_screen(built, page, size):
+    """Step through every slide of every deck (reveal.js's next, as a lecturer's key press) and
+    find no content below or right of the slide."""
+    page.set_viewport_size({"width": size[0], "height": size[1]})
+    overflowing, slides = [], 0
+    for deck in sorted(built["slides"].glob("*.slides.html")):
+        _open(page, deck)
+        page.wait_for_function("() => window.require && require.defined && require.defined('reveal.js/dist/reveal.js')"
+                               " && require('reveal.js/dist/reveal.js').isReady()")
+        page.wait_for_function("() => MathJax.Hub.queue.running === 0 && MathJax.Hub.queue.pending === 0",
+                               timeout=30_000)
+        for _ in range(500):
+            page.wait_for_timeout(60)
+            r = page.evaluate(DECK_MEASURE)
+            slides += 1
+            if r["tall"] or r["wide"]:
+                overflowing.append((deck.name.split(".")[0], r["where"], r["wide"][:2]))
+            if r["last"]:
+                break
+            page.evaluate("() => require('reveal.js/dist/reveal.js').next()")
+    page.set_viewport_size({"width": 1280, "height": 900})
+    assert slides > 8 * len(NOTEBOOKS)
+    assert overflowing == []
+
+
+def test_every_section_is_on_a_visible_slide(built, page):
+    """Each section heading and each "Key takeaways" of a notebook is in its deck, on a slide
+    (not only in the speaker notes)."""
+    import json
+    for stem in NOTEBOOKS:
+        cells = json.loads((ROOT / "notebooks" / f"{stem}.ipynb").read_text())["cells"]
+        headings = [re.sub(r"\$[^$]*\$", "", ln.lstrip("# ")) for c in cells if c["cell_type"] == "markdown"
+                    for ln in "".join(c["source"]).splitlines() if re.match(r"#{1,2} |\*\*Key takeaways", ln)]
+        _open(page, built["slides"] / f"{stem}.slides.html")
+        shown = page.evaluate("() => { const d = document.querySelector('.reveal .slides').cloneNode(true);"
+                              " d.querySelectorAll('aside.notes').forEach(n => n.remove()); return d.textContent; }")
+        missing = [h for h in headings if _letters(h.split("(")[0])[:30] not in _letters(shown)]
+        assert headings and missing == [], (stem, missing)
+
+
 def test_handout_pdfs(built, tmp_path):
     for edition in publish.EDITIONS:
         pdfs = sorted((built["handout"] / edition).glob("*.pdf"))

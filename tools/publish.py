@@ -87,6 +87,8 @@ def site(out: Path = OUT / "site") -> Path:
 
 # ----------------------------------------------------------------------------------- slides
 def slides(out: Path = OUT / "slides") -> Path:
+    import deck
+    import nbformat
     from nbconvert import SlidesExporter
     from traitlets.config import Config
 
@@ -109,10 +111,14 @@ def slides(out: Path = OUT / "slides") -> Path:
     c.SlidesExporter.jquery_url = "assets/jquery.min.js"
     c.SlidesExporter.require_js_url = "assets/require.js"
     c.SlidesExporter.mathjax_url = "assets/mathjax2/MathJax.js?config=TeX-AMS_CHTML-full,Safe"
+    c.TagRemovePreprocessor.enabled = True              # long code shows only its output (tools/deck.py)
+    c.TagRemovePreprocessor.remove_input_tags = {deck.HIDE_INPUT}
     exporter = SlidesExporter(config=c)
     links = []
     for nb in NOTEBOOKS:
-        body, _ = exporter.from_filename(str(nb))
+        lecture = nbformat.reads(json.dumps(deck.lecture(json.loads(nb.read_text(encoding="utf-8")))), as_version=4)
+        body, _ = exporter.from_notebook_node(lecture)
+        body = deck.finish(body)
         # nbconvert's reveal template always imports mermaid.js from a CDN (the URL is not a
         # configurable trait); the course has no mermaid diagrams, so the import is removed
         body, n = re.subn(r"<script type=\"module\">\s*import mermaid from [^<]*</script>", "", body)

@@ -7,7 +7,8 @@ One rule set, so every deck has the same shape and a lecturer can still edit a c
 hand in JupyterLab (Property Inspector) afterwards:
 
 * the opening cell (title, prerequisites, objectives, time) is the title slide;
-* each ``##`` section starts a slide, each exercise a sub-slide;
+* each ``##`` section starts a slide (also when a cell opens with the previous exercise's
+  solution), each exercise a sub-slide;
 * a markdown cell with a display equation (a derivation) is a sub-slide of its section;
 * a code cell that draws a figure is a sub-slide (one figure per slide); other outputs follow
   on the slide they belong to;
@@ -21,6 +22,7 @@ Only cell metadata changes; sources and outputs are untouched (nbval is unaffect
 """
 from __future__ import annotations
 
+import re
 import sys
 
 import nbrules
@@ -31,10 +33,12 @@ def slide_type(cell: dict, index_of_first_code: int, i: int, answers=()) -> str:
     src = "".join(cell["source"]).lstrip()
     tags = cell.get("metadata", {}).get("tags", [])
     if cell["cell_type"] == "markdown":
-        if i == 0 or src.startswith("# ") or src.startswith("## "):
+        if src.startswith("<details>"):                # a solution; what follows it may be a section
+            src = re.sub(r"<details>.*?</details>", "", src, flags=re.S).strip()
+            if not src:
+                return "skip"
+        if i == 0 or re.search(r"^#{1,2} ", src, re.M):
             return "slide"
-        if src.startswith("<details>"):
-            return "skip"
         if src.startswith("### Exercise"):
             return "subslide"
         if "**Verdict" in src:
