@@ -233,3 +233,55 @@ def test_metadata_check_finds_a_hand_edit(tmp_path, tool, key):
     subprocess.run([sys.executable, str(ROOT / "tools" / tool), str(path)], check=True)
     assert subprocess.run(check, capture_output=True).returncode == 0
     assert json.loads(path.read_text(encoding="utf-8")) == json.loads(NOTEBOOKS[3].read_text(encoding="utf-8"))
+
+
+def _names(src):
+    """(names a cell defines, names it reads) from its Python source (magics dropped)."""
+    import ast
+    tree = ast.parse("\n".join(ln for ln in src.splitlines() if not ln.lstrip().startswith(("%", "!"))))
+    defined, read = set(), set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name):
+            (defined if isinstance(node.ctx, (ast.Store, ast.Del)) else read).add(node.id)
+        elif isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            defined.add(node.name)
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            defined |= {(a.asname or a.name).split(".")[0] for a in node.names}
+        elif isinstance(node, ast.arg):
+            defined.add(node.arg)
+    return defined, read
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_live_slideshow_needs_no_skipped_cell(path):
+    """RISE runs only the cells it shows: no code cell shown in the slideshow may read a name that
+    only a skipped cell (a solution, a stub) defines, or the lecturer meets a NameError."""
+    shown_defs, skipped_defs, missing = set(), set(), []
+    for i, cell in enumerate(cells(path)):
+        if cell["cell_type"] != "code":
+            continue
+        defined, read = _names(source(cell))
+        if cell["metadata"]["slideshow"]["slide_type"] == "skip":
+            skipped_defs |= defined
+            continue
+        missing += [f"cell {i}: {n}" for n in sorted((read - defined - shown_defs) & skipped_defs)]
+        shown_defs |= defined
+    assert missing == []
+
+
+def test_set_up_cell_comes_right_after_the_title():
+    for path in NOTEBOOKS:
+        cs = cells(path)
+        first = next(c for c in cs if c["cell_type"] == "code")
+        assert first["metadata"]["slideshow"]["slide_type"] == "subslide", path.name
+        assert cs.index(first) == 1, path.name
+
+
+def test_live_slideshow_check_finds_a_missing_set_up(tmp_path):
+    code = lambda src, kind: {"cell_type": "code", "metadata": {"slideshow": {"slide_type": kind}},  # noqa: E731
+                              "source": src, "outputs": [], "execution_count": None}
+    path = tmp_path / "99_x.ipynb"
+    path.write_text(json.dumps({"cells": [code("import numpy as np\nx = np.pi", "skip"),
+                                          code("print(x, np.e)", "-")]}))
+    with pytest.raises(AssertionError, match="cell 1: np"):
+        test_live_slideshow_needs_no_skipped_cell(path)

@@ -199,6 +199,9 @@ def lecture(nb: dict) -> dict:
     """The deck version of a course notebook (see the module docstring); ``nb`` is not changed."""
     nb = copy.deepcopy(nb)
     cells: list[dict] = []
+    first_code = next((c for c in nb["cells"] if c["cell_type"] == "code"), None)
+    if first_code is not None:                       # the set-up runs in RISE; a static deck skips it
+        first_code["metadata"]["slideshow"] = {"slide_type": "skip"}
     for cell in nb["cells"]:
         kind = _kind(cell)
         if kind == "notes" and "**Verdict" in "".join(cell["source"]):

@@ -14,8 +14,10 @@ hand in JupyterLab (Property Inspector) afterwards:
   on the slide they belong to;
 * the answer of a "predict then run" exercise (tools/folding.py) is a sub-slide of its own, so
   the class predicts before the next key press shows it;
-* verdicts (``**Verdict``) become speaker notes; solutions (``<details>``), the students' stubs,
-  the hidden solution cells and the import cell are skipped;
+* verdicts (``**Verdict``) become speaker notes; solutions (``<details>``), the students' stubs
+  and the hidden solution cells are skipped; the set-up cell (imports, the model) is a sub-slide
+  right after the title slide, so that in RISE the lecturer runs it first and every later code
+  cell shown finds what it needs (tests/test_course_structure.py checks that statically);
 * "Key takeaways" is the last slide.
 
 Only cell metadata changes; sources and outputs are untouched (nbval is unaffected).
@@ -46,7 +48,9 @@ def slide_type(cell: dict, index_of_first_code: int, i: int, answers=()) -> str:
         if "$$" in src:
             return "subslide"
         return "-"
-    if i == index_of_first_code or "solution" in tags or "# your code here" in src:
+    if i == index_of_first_code:                     # the set-up: RISE shows it after the title
+        return "subslide"                             # slide, so the lecturer runs it first
+    if "solution" in tags or "# your code here" in src:
         return "skip"
     images = any("image/png" in o.get("data", {}) for o in cell.get("outputs", []))
     return "subslide" if images or i in answers else "-"
