@@ -15,9 +15,9 @@ disturbance frequency):
    disturbance's exosystem in one augmented state [x; z], propagated exactly by that case's
    matrix exponential (:func:`~flexarm_lib.simulator.augmented`); steps are placed by
    :meth:`~flexarm_lib.disturbances.Disturbance.step_events`, as in ``simulate``.
-5. **Window.** A :class:`WindowAccumulator` sums the metrics chunk by chunk (memory does not
-   grow with the run length); the estimation error is integrated exactly over each period from
-   the exosystem (:func:`~flexarm_lib.disturbances.period_integrals`).
+5. **Window.** The :class:`~flexarm_lib.metrics.WindowAccumulator` of single runs sums the
+   metrics chunk by chunk (memory does not grow with the run length): the same definitions,
+   continuous ones integrated exactly over each period (:mod:`flexarm_lib.metrics`).
 
 All cases advance together, one sample per iteration, as numpy arrays over the cases. A case
 with a longer period has fewer samples and drops out of the active set when it is done (cases
@@ -35,9 +35,9 @@ import scipy.linalg
 
 from ._checks import check_memory, finite_number
 from .controllers import DigitalController
-from .disturbances import Constant, Sine, Step, disturbance_from_spec, period_integrals
+from .disturbances import Constant, Sine, Step, disturbance_from_spec
 from .exceptions import FlexarmError
-from .metrics import estimate_overshoot
+from .metrics import METRICS, WindowAccumulator, held_system, period_gramians, step_correction
 from .progress import Progress
 from .scenarios import Scenario, get_scenario
 from .simulator import DIVERGENCE_LIMIT, augmented, zoh
@@ -45,9 +45,9 @@ from .simulator import DIVERGENCE_LIMIT, augmented, zoh
 __all__ = ["BATCH_METRICS", "SWEEP_METRICS", "DISTURBANCE_AXES", "SweepError", "BatchResult",
            "SweepResult", "WindowAccumulator", "run_batch", "sweep"]
 
-#: metrics of every batch case, each an array over the grid
-BATCH_METRICS = ("vibration_rms", "tip_rms", "est_error_rms", "est_error_samples_rms",
-                 "u_rms", "chattering", "s_rms", "vibration_peak", "est_overshoot")
+#: metrics of every batch case, each an array over the grid: those of a single run
+#: (:data:`flexarm_lib.metrics.METRICS`, one definition each, see :mod:`flexarm_lib.metrics`)
+BATCH_METRICS = METRICS
 SWEEP_METRICS = BATCH_METRICS
 #: grid axes that set a field of the scenario's one disturbance part, -> (part classes, field)
 DISTURBANCE_AXES = {"amplitude": ((Sine, Step, Constant), "amplitude"),
@@ -76,14 +76,10 @@ class BatchResult:
         axis name -> values (a 1-D array: floats, or objects such as None or a controller name),
         in the order of the grid's dimensions. Each axis is also an attribute (``result.delta``).
     metrics : dict
-        name -> array of the grid's shape. ``est_error_rms`` is the continuous RMS of d - d_est
-        over the window, integrated exactly period by period; ``est_error_samples_rms`` the same
-        at the sample instants; ``vibration_rms`` (elastic tip deflection), ``tip_rms`` and
-        ``s_rms`` are taken at the sample instants; ``u_rms`` [N m]; ``chattering`` total
-        variation of the torque per second [N m/s]; ``vibration_peak`` the largest elastic tip
-        deflection at a sample [m]; ``est_overshoot`` how far the estimate goes past the
-        disturbance in its own direction, max of sgn(d) (d_est - d) at the samples, >= 0 [N m]
-        (for a step: the extrapolation's overshoot). NaN where the run diverged.
+        name -> array of the grid's shape, for every name of
+        :data:`~flexarm_lib.metrics.METRICS`: the same definition and, for the same case, the
+        same value as ``run_scenario(...).metrics(window=...)`` (the table of
+        :mod:`flexarm_lib.metrics`). NaN where the run diverged.
     diverged : ndarray of bool, the grid's shape
         True where a state exceeded the divergence limit: the controller stopped working.
     scenario : str
@@ -169,102 +165,6 @@ def _position(name, values, value):
                 not isinstance(v, bool) and math.isclose(float(v), float(value), rel_tol=1e-9, abs_tol=0.0):
             return i
     raise KeyError(f"{name} = {value!r} is not on the grid; values: {list(values)}")
-
-
-# --------------------------------------------------------------------------------------------
-# the window accumulator
-# --------------------------------------------------------------------------------------------
-class WindowAccumulator:
-    """Sums of the metrics over the window [t0, t1), chunk by chunk, for the cases of a group.
-
-    Parameters
-    ----------
-    n : int
-        Plant states (the exosystem follows them in the augmented state).
-    C_vib, C_tip : ndarray (n,)
-        Output rows of the elastic tip deflection and the tip [m].
-    k_start, k_stop : ndarray of int (cases,)
-        Window as sample indices per case.
-    delta : ndarray (cases,)
-    h, m1, M2 : ndarray (cases, ne), (cases, ne), (cases, ne, ne)
-        Exosystem output row, and its period integrals: integral of d = m1 . z, of d^2 = z' M2 z.
-    corrections : dict
-        sample index -> (cases, a, r, span): at that sample a step of size a falls inside the
-        period of those cases, ``span`` before its end; r . z is the integral of the rest of d
-        over that span. Adds the exact change of the error integral.
-    """
-
-    _SUMS = ("vib2", "tip2", "s2", "ms", "es2", "u2", "tv")
-
-    def __init__(self, n, C_vib, C_tip, k_start, k_stop, delta, h, m1, M2, corrections):
-        nc = len(delta)
-        self.n, self.C = n, np.stack([C_vib, C_tip], axis=1)
-        self.k_start, self.k_stop, self.delta = k_start, k_stop, delta
-        self.h, self.m1, self.M2, self.corrections = h, m1, M2, corrections
-        self.sums = {name: np.zeros(nc) for name in self._SUMS}
-        self.peak_vib = np.zeros(nc)
-        self.overshoot = np.zeros(nc)
-        self.u_last = np.full(nc, np.nan)                   # last torque of the previous chunk
-
-    def add(self, k0: int, bx, bu, bde, bs) -> None:
-        """Rows k0 .. k0 + L - 1 of the first na cases: states (L, na, n + ne) at the sample
-        instants, torques, estimates and s (L, na)."""
-        L, na = bu.shape
-        kk = (k0 + np.arange(L))[:, None]
-        ks, ke = self.k_start[:na], self.k_stop[:na]
-        inwin = (kk >= ks) & (kk < ke)
-        if inwin.any():
-            n, sums, m = self.n, self.sums, inwin.astype(float)
-            msum = lambda v: np.einsum("lc,lc->c", m, v)         # window sum over the rows
-            y = bx[:, :, :n] @ self.C                        # (L, na, 2)
-            vib, tip = y[:, :, 0], y[:, :, 1]
-            z = [bx[:, :, n + i] for i in range(bx.shape[2] - n)]
-            h, m1, M2 = self.h[:na], self.m1[:na], self.M2[:na]
-            d = np.zeros_like(bu)
-            lin = np.zeros_like(bu)
-            quad = np.zeros_like(bu)
-            for i, zi in enumerate(z):                        # ne is 1 to a few: loops, not einsum
-                d += h[:, i] * zi
-                lin += m1[:, i] * zi
-                quad += M2[:, i, i] * zi * zi
-                for j in range(i):
-                    quad += 2.0 * M2[:, i, j] * zi * z[j]
-            e = d - bde
-            sums["vib2"][:na] += msum(vib * vib)
-            sums["tip2"][:na] += msum(tip * tip)
-            sums["s2"][:na] += msum(bs * bs)
-            sums["es2"][:na] += msum(e * e)
-            # the exact integral over each period of (d - d_est)^2, d from the exosystem
-            ms = quad - 2.0 * bde * lin + bde * bde * self.delta[:na]
-            for r in range(L):
-                hit = self.corrections.get(k0 + r)
-                if hit is not None:
-                    cases, a, rr, span = hit
-                    sel = cases < na
-                    cases, a, rr, span = cases[sel], a[sel], rr[sel], span[sel]
-                    zc = np.stack([zi[r, cases] for zi in z], axis=1)
-                    ms[r, cases] += 2 * a * (np.sum(rr * zc, axis=1) - bde[r, cases] * span) + a * a * span
-            sums["ms"][:na] += msum(ms)
-            sums["u2"][:na] += msum(bu * bu)
-            # total variation of u inside the window, continuing from the previous chunk
-            prev = np.vstack([self.u_last[None, :na], bu[:-1]])
-            before = (np.zeros((1, na), bool) if k0 == 0 else
-                      ((k0 - 1 >= ks) & (k0 - 1 < ke))[None])
-            pair = inwin & np.vstack([before, inwin[:-1]])
-            sums["tv"][:na] += np.sum(np.where(pair, np.abs(bu - prev), 0.0), axis=0)
-            self.peak_vib[:na] = np.maximum(self.peak_vib[:na], np.max(m * np.abs(vib), axis=0))
-            self.overshoot[:na] = np.maximum(self.overshoot[:na],
-                                             estimate_overshoot(d, bde, where=inwin, axis=0))
-        self.u_last[:na] = bu[-1]
-
-    def result(self, n_window) -> dict:
-        """The metrics from the sums; n_window samples per case."""
-        s, nw, dd = self.sums, n_window.astype(float), self.delta
-        return {"vibration_rms": np.sqrt(s["vib2"] / nw), "tip_rms": np.sqrt(s["tip2"] / nw),
-                "est_error_rms": np.sqrt(np.maximum(s["ms"], 0.0) / (nw * dd)),
-                "est_error_samples_rms": np.sqrt(s["es2"] / nw), "u_rms": np.sqrt(s["u2"] / nw),
-                "chattering": s["tv"] / (nw * dd), "s_rms": np.sqrt(s["s2"] / nw),
-                "vibration_peak": self.peak_vib, "est_overshoot": self.overshoot}
 
 
 # --------------------------------------------------------------------------------------------
@@ -445,17 +345,20 @@ def _run_group(cases, built, bar, done):
     B_aug = np.vstack([plant.B, np.zeros((ne, 1))])
     Phi = np.empty((nc, na_, na_))
     Gam = np.empty((nc, na_))
-    H = np.empty((nc, ne))
-    m1 = np.empty((nc, ne))
-    M2 = np.empty((nc, ne, ne))
     X = np.zeros((nc, na_))
     pre, post, corr = {}, {}, {}
-    for i, ((_, _, x0, dist), d) in enumerate(zip(built, dd)):
+    C_tip = plant.C[0]
+    C_vib = C_tip.copy()
+    C_vib[0] -= plant.params.length
+    nw = na_ + 2
+    rows = None
+    Q = np.empty((nc, 4, nw, nw))
+    for i, ((_, ctl, x0, dist), d) in enumerate(zip(built, dd)):
         M = augmented(plant.A, plant.B, dist)
         Phi[i], Gam[i] = zoh(M, B_aug, d)
-        G, h = dist.generator(), dist.output()
-        I_d, M2[i] = period_integrals(G, h, d)
-        H[i], m1[i] = h, h @ I_d
+        Mw, rows = held_system(plant.A, plant.B, np.asarray(ctl.surface.c, dtype=float), C_vib,
+                               C_tip, dist.generator(), dist.output())
+        Q[i] = period_gramians(Mw, rows, d)
         X[i, :n], X[i, n:] = x0, dist.state(0.0)
         seen = set()
         for k, tau, col in dist.step_events(d, int(counts[i])):
@@ -467,30 +370,24 @@ def _run_group(cases, built, bar, done):
                                  f"the batch integrates one step per period: run it with simulate()")
             seen.add(k)
             post.setdefault(k, []).append((i, _expm_column(M, d - tau, n + col)))
-            corr.setdefault(k, []).append((i, h[col], h @ (I_d - period_integrals(G, h, tau)[0]),
-                                           d - tau))
+            corr.setdefault(k, []).append((i, *step_correction(Mw, rows, d, [(tau, n + col)])))
     pre = {k: (np.array([i for i, _ in v]), np.array([n + c for _, c in v])) for k, v in pre.items()}
     post = {k: (np.array([i for i, _ in v]), np.array([j for _, j in v])) for k, v in post.items()}
     corr = {k: (np.array([e[0] for e in v]), np.array([e[1] for e in v]),
-                np.array([e[2] for e in v]), np.array([e[3] for e in v])) for k, v in corr.items()}
+                np.array([e[2] for e in v])) for k, v in corr.items()}
     t0, t1 = np.array([c.window for c in cases]).T
     k_start = np.ceil(t0 / dd - 1e-9).astype(int)
     k_stop = np.minimum(np.ceil(t1 / dd - 1e-9).astype(int), counts)
     n_window = np.maximum(k_stop - k_start, 0)
     if np.any(n_window == 0):
         raise SweepError(f"the window {cases[0].window} s holds no sample for some delta; widen it")
-    C_tip = plant.C[0]
-    C_vib = C_tip.copy()
-    C_vib[0] -= plant.params.length
-    acc = WindowAccumulator(n, C_vib, C_tip, k_start, k_stop, dd, H, m1, M2, corr)
+    acc = WindowAccumulator(rows, Q, k_start, k_stop, dd, corr, plant.params.length, 1e-3,
+                            [b[3].max_frequency for b in built])
     lim = np.array([math.inf if c.torque_limit is None else c.torque_limit for c in cases])
     limited = bool(np.isfinite(lim).any())
     law: DigitalController = type(built[0][1]).stacked([b[1] for b in built])
     diverged = np.zeros(nc, dtype=bool)
-    buf_x = np.empty((_CHUNK, nc, na_))
-    buf_u = np.empty((_CHUNK, nc))
-    buf_de = np.empty((_CHUNK, nc))
-    buf_s = np.empty((_CHUNK, nc))
+    buf_w = np.empty((_CHUNK, nc, nw))               # [x; z; u; d_est] at the samples
     Nmax, k = int(counts[0]), 0
     with np.errstate(over="ignore", invalid="ignore"):
         while k < Nmax:
@@ -511,23 +408,22 @@ def _run_group(cases, built, bar, done):
                     if limited:
                         u = np.clip(u, -la, la)
                         law.applied(u)
-                    buf_x[r, :na] = Xa
-                    buf_u[r, :na] = u
-                    buf_de[r, :na] = law.d_est
-                    buf_s[r, :na] = law.s
+                    buf_w[r, :na, :na_] = Xa
+                    buf_w[r, :na, na_] = u
+                    buf_w[r, :na, na_ + 1] = law.d_est
                     Xa = np.matmul(Pa, Xa[:, :, None])[:, :, 0] + Ga * u[:, None]
                     if kk in post:
                         i, J = post[kk]
                         Xa[i] += J                           # a step inside this period
                 X[:na] = Xa
-                acc.add(k, buf_x[:L, :na], buf_u[:L, :na], buf_de[:L, :na], buf_s[:L, :na])
+                acc.add(k, buf_w[:L, :na])
                 bad = ~np.all(np.isfinite(X[:na]) & (np.abs(X[:na]) < DIVERGENCE_LIMIT), axis=1)
                 if bad.any():
                     diverged[:na] |= bad
                     X[:na][bad] = 0.0
                 k += L
                 bar.update(done + k)
-    out = acc.result(n_window)
+    out = acc.result(counts)
     inverse = np.empty(nc, dtype=int)
     inverse[order] = np.arange(nc)
     return {m: v[inverse] for m, v in out.items()}, diverged[inverse]

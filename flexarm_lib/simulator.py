@@ -181,6 +181,9 @@ class SimulationResult:
     disturbance: str
     length: float
     max_frequency: float = 0.0      # highest sine frequency of the disturbance [rad/s] (NaN: unknown)
+    plant: ArmModel | None = None   # the simulated plant, the disturbance and the surface row c:
+    dist: Disturbance | None = None  # what the exact metrics integrate (flexarm_lib.metrics)
+    c: tuple | None = None
 
     @property
     def vibration(self) -> np.ndarray:
@@ -324,7 +327,7 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
         d_est=hold(DE), s=x_fine[:, :4] @ c, t_k=t_k, x_k=X, u_k=U, s_k=S, d_est_k=DE,
         d_avg_k=DA, d_k=dist(t_k), delta=delta, controller=controller.describe(),
         disturbance=dist.describe(), length=plant.params.length,
-        max_frequency=dist.max_frequency)
+        max_frequency=dist.max_frequency, plant=plant, dist=dist, c=tuple(c.tolist()))
 
 
 def _record(controller, k, U, S, DE, DA, u):

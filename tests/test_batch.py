@@ -23,8 +23,9 @@ def single_metrics(**settings):
     e = (r.d_k - r.d_est_k)[mk]
     u = r.u_k[mk]
     over = np.max(np.maximum(np.sign(r.d_k[mk]) * (r.d_est_k[mk] - r.d_k[mk]), 0.0))   # written out
-    return {"vibration_rms": np.sqrt(np.mean(vib**2)), "u_rms": np.sqrt(np.mean(u**2)),
-            "est_error_samples_rms": np.sqrt(np.mean(e**2)), "s_rms": np.sqrt(np.mean(r.s_k[mk] ** 2)),
+    return {"vibration_samples_rms": np.sqrt(np.mean(vib**2)), "u_rms": np.sqrt(np.mean(u**2)),
+            "est_error_samples_rms": np.sqrt(np.mean(e**2)),
+            "s_samples_rms": np.sqrt(np.mean(r.s_k[mk] ** 2)),
             "chattering": np.sum(np.abs(np.diff(u))) / (mk.sum() * sc.delta),
             "vibration_peak": np.max(np.abs(vib)), "est_overshoot": over}
 

@@ -30,7 +30,7 @@ def test_sweep_matches_single_runs(controller, order, boundary):
             e = (r.d_k - r.d_est_k)[mk]
             assert res["est_error_samples_rms"][i, j] == pytest.approx(np.sqrt(np.mean(e**2)), rel=1e-8, abs=1e-14)
             assert res["u_rms"][i, j] == pytest.approx(np.sqrt(np.mean(r.u_k[mk] ** 2)), rel=1e-8)
-            assert res["vibration_rms"][i, j] == pytest.approx(np.sqrt(np.mean(vib**2)), rel=1e-7)
+            assert res["vibration_samples_rms"][i, j] == pytest.approx(np.sqrt(np.mean(vib**2)), rel=1e-7)
             tv = np.sum(np.abs(np.diff(r.u_k[mk]))) / (mk.sum() * d)
             assert res["chattering"][i, j] == pytest.approx(tv, rel=1e-7, abs=1e-9)
 
