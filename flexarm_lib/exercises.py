@@ -22,16 +22,29 @@ check_surface_design           6.1                     ``f(model, poles, c2) -> 
 """
 from __future__ import annotations
 
+import contextlib
+import copy
 import dataclasses
 import functools
 import html
+import io
 import math
+import numbers
+import os
+import signal
+import sys
+import sysconfig
+import threading
+import time
 import traceback
+import warnings
 
 import numpy as np
+import scipy.optimize
 
 from .controllers import SMCDE, SlidingSurface, extrapolation_weights
 from .errorlaw import estimation_error_law
+from .exceptions import FlexarmError
 from .models import arm_model, control_model
 from .modes import characteristic_roots
 from .parameters import load_parameters
@@ -86,25 +99,232 @@ def _not_implemented(exercise: str, what: str) -> Feedback:
                            "this cell again.", exercise)
 
 
+# --------------------------------------------------------------------------------------------
+# running the student's code: copies, limits, the student's line
+# --------------------------------------------------------------------------------------------
+#: limits of one check: wall time [s] for all the calls of the student's function together,
+#: number of calls, and characters of the student's printed output shown
+TIME_LIMIT = 30.0
+CALL_LIMIT = 5000
+OUTPUT_LIMIT = 2000
+
+_LIBRARY_DIRS = tuple(os.path.realpath(d) for d in
+                      {os.path.dirname(os.path.abspath(__file__)), sysconfig.get_paths()["purelib"],
+                       sysconfig.get_paths()["platlib"], sysconfig.get_paths()["stdlib"]})
+
+
+class _Stop(BaseException):
+    """Ends a check early (a limit reached, or the student's function failed); carries the
+    message. A BaseException, so that a student's ``except Exception`` cannot swallow it."""
+
+    def __init__(self, message: str):
+        super().__init__(message)
+        self.message = message
+
+
+class _CappedOutput(io.TextIOBase):
+    """Keeps the first OUTPUT_LIMIT characters written, counts the rest."""
+
+    def __init__(self):
+        self.kept, self.dropped = [], 0
+        self.size = 0
+
+    def writable(self):
+        return True
+
+    def write(self, text):
+        text = str(text)
+        room = OUTPUT_LIMIT - self.size
+        if room > 0:
+            self.kept.append(text[:room])
+            self.size += min(room, len(text))
+        self.dropped += max(len(text) - max(room, 0), 0)
+        return len(text)
+
+
+class _Session:
+    """The state of one check: calls made, time spent, the limits."""
+
+    current: "_Session | None" = None
+
+    def __init__(self, exercise: str):
+        self.exercise, self.calls, self.seconds = exercise, 0, 0.0
+
+
+def _student_frame(exc: BaseException):
+    """The deepest traceback frame outside the library, numpy/scipy and the standard library:
+    the line of the student's code that raised (None if there is none)."""
+    frames = traceback.extract_tb(exc.__traceback__)
+    mine = [fr for fr in frames
+            if not os.path.realpath(fr.filename).startswith(_LIBRARY_DIRS)]
+    return mine[-1] if mine else None
+
+
+def _describe(exc: BaseException) -> str:
+    """'ZeroDivisionError: division by zero, at line 3 of your code: return 1 / x'."""
+    text = f"{type(exc).__name__}: {exc}"
+    frame = _student_frame(exc)
+    if frame is not None:
+        where = f" (line {frame.lineno} of your code"
+        if frame.line:
+            where += f": {frame.line.strip()}"
+        text += where + ")"
+    return text
+
+
+def _alarm(signum, frame):
+    raise _Stop("")
+
+
 def _call(f, args):
-    """f(*args), or the exception it raised turned into a one-line description."""
+    """f(*copies of args), or the exception it raised as a one-line description naming the
+    student's line; the call and time budgets of the session apply (the check stops with a
+    message when they run out)."""
+    session = _Session.current
+    if session is not None:
+        session.calls += 1
+        if session.calls > CALL_LIMIT or session.seconds > TIME_LIMIT:
+            raise _Stop(f"your function needed {session.seconds:.1f} s for {session.calls - 1} calls, "
+                        f"more than the check allows ({TIME_LIMIT:g} s, {CALL_LIMIT} calls): make it "
+                        "faster (no printing, plotting or loops over big arrays inside it) and run "
+                        "this cell again.")
+    args = copy.deepcopy(args)          # the student gets copies: nothing they change leaks back
+    t0 = time.perf_counter()
+    timer = _start_timer(session)
     try:
         return f(*args), None
+    except _Stop:
+        raise _Stop(f"one call of your function ran for more than {TIME_LIMIT:g} s (the check's "
+                    "time limit); does it loop forever?") from None
     except Exception as exc:  # the student's code may raise anything
-        frame = traceback.extract_tb(exc.__traceback__)[-1]
-        return None, f"{type(exc).__name__}: {exc} (line {frame.lineno})"
+        return None, _describe(exc)
+    finally:
+        _stop_timer(timer)
+        if session is not None:
+            session.seconds += time.perf_counter() - t0
+
+
+def _start_timer(session):
+    """A SIGALRM for the time left, when the check runs in the main thread (a notebook)."""
+    if session is None or not hasattr(signal, "setitimer") or \
+            threading.current_thread() is not threading.main_thread():
+        return None
+    left = max(TIME_LIMIT - session.seconds, 0.01)
+    try:
+        old = signal.signal(signal.SIGALRM, _alarm)
+    except ValueError:
+        return None
+    signal.setitimer(signal.ITIMER_REAL, left)
+    return old
+
+
+def _stop_timer(old):
+    if old is None:
+        return
+    signal.setitimer(signal.ITIMER_REAL, 0)
+    signal.signal(signal.SIGALRM, old)
+
+
+def _checker(exercise: str):
+    """Runs a checker in a session: copies and limits for the student's calls, the student's
+    printed output capped, and no exception ever escapes (each becomes feedback)."""
+    def decorate(check):
+        @functools.wraps(check)
+        def run(*args, **kwargs):
+            session, previous = _Session(exercise), _Session.current
+            _Session.current = session
+            out = _CappedOutput()
+            try:
+                with contextlib.redirect_stdout(out), contextlib.redirect_stderr(out), \
+                        warnings.catch_warnings(), np.errstate(all="ignore"):
+                    warnings.simplefilter("ignore")     # overflow on a huge answer is judged, not shown
+                    feedback = check(*args, **kwargs)
+            except _Stop as stop:
+                feedback = Feedback(False, stop.message, exercise)
+            except Exception as exc:     # a checker's own step failing on a strange answer
+                feedback = Feedback(False, f"the checker could not evaluate your answer "
+                                           f"({_describe(exc)}); check that it has the type and "
+                                           "shape the exercise asks for.", exercise)
+            finally:
+                _Session.current = previous
+            if out.size:
+                shown = "".join(out.kept)
+                sys.stdout.write(shown if shown.endswith("\n") else shown + "\n")
+                if out.dropped:
+                    sys.stdout.write(f"[... {out.dropped} more characters printed by your function "
+                                     f"not shown (at most {OUTPUT_LIMIT})]\n")
+            return feedback
+        return run
+    return decorate
+
+
+def _type_problem(value, what: str = "a number") -> str | None:
+    """Why ``value`` is not one real finite number (None if it is)."""
+    if isinstance(value, str):
+        return (f"you return the string {value!r}; return {what} (a float such as 0.5, not text "
+                "in quotes)")
+    if isinstance(value, (bool, np.bool_)):
+        return f"you return the boolean {value!r}; return {what} (a float)"
+    if isinstance(value, (list, tuple)) or (isinstance(value, np.ndarray) and value.ndim > 0):
+        shape = np.shape(value) if not isinstance(value, (list, tuple)) else f"a {type(value).__name__} of {len(value)}"
+        return f"you return {shape} values; return {what} (one float: index it or use float(...))"
+    if isinstance(value, (complex, np.complexfloating)) or \
+            (isinstance(value, np.ndarray) and np.iscomplexobj(value)):
+        return f"you return the complex number {value!r}; return {what} (a real float)"
+    if not isinstance(value, (numbers.Real, np.ndarray)):
+        return f"you return {_a(type(value).__name__)} ({value!r:.60}); return {what} (a float)"
+    v = float(value)
+    if not math.isfinite(v):
+        return f"you return {v!r}; return {what}, finite"
+    return None
+
+
+def _a(noun: str) -> str:
+    return ("an " if noun[:1].lower() in "aeiou" else "a ") + noun
 
 
 def _as_float(value) -> float | None:
-    try:
-        v = float(np.asarray(value, dtype=float).reshape(()))
-    except (TypeError, ValueError):
-        return None
-    return v if math.isfinite(v) else None
+    return None if _type_problem(value) else float(value)
 
 
 def _close(a: float, b: float, rtol: float = 1e-9, atol: float = 1e-12) -> bool:
     return abs(a - b) <= atol + rtol * abs(b)
+
+
+def _fmt(v: float, rtol: float) -> str:
+    """v with the digits the tolerance rtol resolves (two more than -log10 rtol)."""
+    digits = max(3, int(math.ceil(-math.log10(rtol))) + 2)
+    return f"{v:.{digits}g}"
+
+
+def _rounding_hint(got: float, expected: float) -> str:
+    """A sentence when got is off by a tiny relative amount (a rounded constant), else ''."""
+    rel = abs(got - expected) / max(abs(expected), 1e-300)
+    if 0 < rel < 1e-4:
+        return (f" It is off by a relative {rel:.1e} only: a constant rounded somewhere, or a "
+                "number typed from a printout; compute every input from the arguments unrounded.")
+    return ""
+
+
+def _array_problem(value, label: str, shape: tuple) -> tuple[np.ndarray | None, str | None]:
+    """value as a real float array of ``shape``, or the reason it is not one."""
+    if isinstance(value, (list, tuple)):
+        return None, (f"{label} is a Python {type(value).__name__}; return it as a numpy array "
+                      f"(np.array(...)) of shape {shape}")
+    if not isinstance(value, np.ndarray):
+        return None, f"{label} is a {type(value).__name__}; return a numpy array of shape {shape}"
+    if np.iscomplexobj(value):
+        return None, (f"{label} has complex entries (dtype {value.dtype}); the model is real: "
+                      "build it from real numbers (a float array)")
+    if value.dtype.kind not in "fiu":
+        return None, f"{label} has dtype {value.dtype}; return an array of floats"
+    if value.shape != shape:
+        hint = " (a column: B.reshape(-1, 1))" if label == "B" and value.shape == (shape[0],) else ""
+        return None, f"{label} has shape {value.shape}, expected {shape}{hint}"
+    v = value.astype(float)
+    if not np.all(np.isfinite(v)):
+        return None, f"{label} has entries that are not finite numbers (NaN or inf)"
+    return v, None
 
 
 # --------------------------------------------------------------------------------------------
@@ -112,93 +332,133 @@ def _close(a: float, b: float, rtol: float = 1e-9, atol: float = 1e-12) -> bool:
 # --------------------------------------------------------------------------------------------
 _CHAR_RATIOS = (0.0, 1e-4, 7.795e-4, 1e-2, 0.0697, 0.3, 1.0, 10.0, 1e2, 1e4)
 _LAM_MAX = 14.0
+#: roots to this relative accuracy: what the exercise teaches is the equation, and a right
+#: equation evaluated as the numerical 2 x 2 determinant loses ~1e-5 to cancellation at r = 1e4
+_CHAR_RTOL = 1e-4
 
 
-def _sign_changes(f, r: float):
-    """The roots of lam -> f(lam, r) on (0.05, _LAM_MAX): a grid scan, then bisection."""
-    grid = np.linspace(0.05, _LAM_MAX, 701)
-    vals = []
-    for lam in grid:
-        v, err = _call(f, (float(lam), float(r)))
+def _beam(lam):
+    return math.cos(lam) * math.sinh(lam) - math.sin(lam) * math.cosh(lam)
+
+
+#: the usual wrong equations, each with what to say when the student's roots are its roots
+_CHAR_MISTAKES = (
+    (lambda lam, r: _beam(lam) + r * lam**3 * (1 + math.cos(lam) * math.cosh(lam)),
+     "the hub term has the wrong sign: a heavier hub must lower every root, towards the "
+     "clamped-free roots of 1 + cos(lambda) cosh(lambda) = 0."),
+    (lambda lam, r: _beam(lam) - r * lam**2 * (1 + math.cos(lam) * math.cosh(lam)),
+     "the hub term has lambda^2 where the equation has lambda^3: m = r lambda^3 / 2 comes from "
+     "omega^2 = beta^4 EI / (rho A) in the hub condition."),
+    (lambda lam, r: _beam(lam) - r * lam**3 * math.cos(lam) * math.cosh(lam),
+     "the '1 +' of the hub term is missing: (s - S)(s + S) + (c + C)^2 = 2 (1 + c C)."),
+    (lambda lam, r: _beam(lam),
+     "your function does not depend on r: that is the pinned-free beam, with no hub."),
+    (lambda lam, r: math.cos(lam) * math.sinh(lam) + math.sin(lam) * math.cosh(lam)
+     - r * lam**3 * (1 + math.cos(lam) * math.cosh(lam)),
+     "the beam part has a wrong sign: with no hub (r = 0) it must give tan(lambda) = "
+     "tanh(lambda), cos(lambda) sinh(lambda) - sin(lambda) cosh(lambda)."),
+)
+
+
+class _Failed(Exception):
+    """The student's function failed inside a root search; carries the description."""
+
+
+def _roots(f, r: float, student: bool = True) -> np.ndarray:
+    """The roots of lam -> f(lam, r) on (0.05, _LAM_MAX): a scan on a 0.05 grid (roots of the
+    equation are about pi apart), then Brent's method on each sign change."""
+    def value(lam):
+        if not student:
+            return f(lam, r)
+        out, err = _call(f, (float(lam), float(r)))
         if err:
-            return None, err
-        if v is None:
-            return None, "None"
-        v = _as_float(v)
-        if v is None:
-            return None, f"a value that is not a finite number at lam = {lam:.3f}, r = {r:g}"
-        vals.append(v)
-    vals = np.array(vals)
+            raise _Failed(f"your function raised {err} at lambda = {lam:.6g}, r = {r:g}.")
+        if out is None:
+            raise _Failed("None")
+        problem = _type_problem(out)
+        if problem:
+            raise _Failed(f"at lambda = {lam:.6g}, r = {r:g} {problem}.")
+        return float(out)
+    grid = np.linspace(0.05, _LAM_MAX, 280)
+    vals = [value(lam) for lam in grid]
     roots = []
     for i in range(len(grid) - 1):
         if vals[i] == 0.0:
             roots.append(float(grid[i]))
         elif vals[i] * vals[i + 1] < 0:
-            a, b, fa = grid[i], grid[i + 1], vals[i]
-            for _ in range(60):
-                m = 0.5 * (a + b)
-                fm = _as_float(f(float(m), float(r)))
-                if fm is None or fm == 0.0:
-                    break
-                if (fm < 0) == (fa < 0):
-                    a, fa = m, fm
-                else:
-                    b = m
-            roots.append(float(0.5 * (a + b)))
-    return np.array(roots), None
+            roots.append(float(scipy.optimize.brentq(value, grid[i], grid[i + 1], xtol=1e-13,
+                                                     rtol=1e-13)))
+    return np.array(roots)
 
 
+def _same_roots(got, expected) -> bool:
+    return len(got) == len(expected) and np.allclose(got, expected, rtol=_CHAR_RTOL, atol=0.0)
+
+
+@_checker("1.2")
 def check_characteristic_function(f) -> Feedback:
     """Exercise 1.2: ``f(lam, r) -> float``, the hub-beam characteristic function.
 
     Any nonzero multiple of the library's equation is right (a root is a root), so the roots
     of ``f`` in lambda in (0, 14) are compared with :func:`~flexarm_lib.modes.characteristic_roots`
     for r = I_h / (rho A l^3) from 0 (pinned-free) to 1e4 (almost clamped-free), including the
-    printed and calibrated Table 1 hubs, to 1e-6 relative.
+    printed and calibrated Table 1 hubs, to 1e-4 relative. A wrong equation that matches one
+    of the usual mistakes at every r is named.
     """
     ex = "1.2"
     if f is None:
         return _not_implemented(ex, "the function")
+    if not callable(f):
+        return Feedback(False, f"give the function itself (my_characteristic, without brackets), "
+                               f"not a {type(f).__name__}.", ex)
     for r in _CHAR_RATIOS:
         expected = characteristic_roots(r, 4)
-        got, err = _sign_changes(f, r)
-        if err == "None":
-            return _not_implemented(ex, "your function")
-        if err:
-            return Feedback(False, f"at r = {r:g} your function raised or returned {err}.", ex)
-        ok = len(got) == len(expected) and np.allclose(got, expected, rtol=1e-6)
-        if ok:
+        try:
+            got = _roots(f, r)
+        except _Failed as fail:
+            if str(fail) == "None":
+                return _not_implemented(ex, "your function")
+            return Feedback(False, str(fail), ex)
+        if _same_roots(got, expected):
             continue
-        shown = ", ".join(f"{v:.5f}" for v in got[:5]) or "none"
+        shown = ", ".join(_fmt(v, _CHAR_RTOL) for v in got[:5]) or "none"
         msg = (f"for r = {r:g} the roots of your function in 0 < lambda < {_LAM_MAX:g} are [{shown}], "
-               f"expected [{', '.join(f'{v:.5f}' for v in expected)}].")
+               f"expected [{', '.join(_fmt(v, _CHAR_RTOL) for v in expected)}] (to {_CHAR_RTOL:g} relative).")
+        for wrong, hint in _CHAR_MISTAKES:
+            if _same_roots(got, _roots(wrong, r, student=False)):
+                return Feedback(False, msg + " It looks as if " + hint, ex)
         if r == 0.0:
             hint = (" With no hub (r = 0) the roots must be those of tan(lambda) = tanh(lambda), the "
                     "pinned-free beam: check the beam part, cos(lambda) sinh(lambda) - "
                     "sin(lambda) cosh(lambda).")
         else:
-            hint = (" Your r = 0 roots are right, so the beam part is right and the hub term is "
-                    "not: check its sign (a heavier hub must lower every root, towards the "
-                    "clamped-free roots of 1 + cos cosh = 0), the power lambda^3 and the '1 +'.")
+            hint = (" Your roots at r = 0 (no hub) are right, so the beam part is; check the hub "
+                    "term r lambda^3 (1 + cos(lambda) cosh(lambda)) and its sign.")
         return Feedback(False, msg + hint, ex)
-    return Feedback(True, f"the roots of your function agree with the library's to 1e-6 for "
-                          f"{len(_CHAR_RATIOS)} hub inertias from r = 0 (pinned-free) to r = 1e4 "
+    return Feedback(True, f"the roots of your function agree with the library's to {_CHAR_RTOL:g} "
+                          f"for {len(_CHAR_RATIOS)} hub inertias from r = 0 (pinned-free) to r = 1e4 "
                           "(almost clamped-free).", ex)
 
 
 # --------------------------------------------------------------------------------------------
 # 2.1  the state-space model (1)-(2)
 # --------------------------------------------------------------------------------------------
+_SS_RTOL = 1e-9
+
+
+@_checker("2.1")
 def check_state_space(f) -> Feedback:
     """Exercise 2.1: ``f(params, n_modes) -> (A, B, C)``, the n-mode model (1)-(2), errata fixed.
 
     Compared with :func:`~flexarm_lib.models.arm_model` for both parameter sets and n = 1, 2, 3
-    (A, B, C to 1e-9 relative); the shapes and frequencies come from
-    ``hub_beam_modes(params, n_modes)``.
+    (A, B, C real float arrays of shapes (2n+2, 2n+2), (2n+2, 1), (2, 2n+2), to 1e-9
+    relative); the shapes and frequencies come from ``hub_beam_modes(params, n_modes)``.
     """
     ex = "2.1"
     if f is None:
         return _not_implemented(ex, "the function")
+    if not callable(f):
+        return Feedback(False, f"give the function itself, not a {type(f).__name__}.", ex)
     for name in ("table1_calibrated", "table1"):
         params = load_parameters(name)
         for n in (1, 2, 3):
@@ -207,37 +467,59 @@ def check_state_space(f) -> Feedback:
                 return Feedback(False, f"for {name}, n_modes = {n} your function raised {err}.", ex)
             if out is None:
                 return _not_implemented(ex, "your function")
+            if all(hasattr(out, m) for m in ("A", "B", "C")) and not isinstance(out, tuple):
+                return Feedback(False, f"you return {_a(type(out).__name__)} object; the exercise asks "
+                                       "for the tuple (A, B, C) of numpy arrays (for a python-control "
+                                       "system: return sys.A, sys.B, sys.C).", ex)
+            if not isinstance(out, (tuple, list)) or len(out) != 3:
+                return Feedback(False, f"return the three matrices as a tuple (A, B, C); you return "
+                                       f"{_a(type(out).__name__)}.", ex)
             ref = arm_model(params, n)
-            try:
-                A, B, C = (np.asarray(m, dtype=float) for m in out)
-            except (TypeError, ValueError):
-                return Feedback(False, "return the three matrices as a tuple (A, B, C).", ex)
-            for label, got, exp in (("A", A, ref.A), ("B", B.reshape(-1, 1) if B.ndim == 1 else B, ref.B),
-                                    ("C", C, ref.C)):
-                if got.shape != exp.shape:
-                    return Feedback(False, f"for n_modes = {n}, {label} has shape {got.shape}, "
-                                           f"expected {exp.shape} (the state has 2n + 2 = {2 * n + 2} entries).", ex)
-                if not np.allclose(got, exp, rtol=1e-9, atol=1e-12 * np.abs(exp).max()):
-                    i, j = np.unravel_index(np.argmax(np.abs(got - exp)), exp.shape)
-                    msg = (f"for {name}, n_modes = {n}: {label}[{i}, {j}] = {got[i, j]:.6g}, "
-                           f"expected {exp[i, j]:.6g}.")
-                    hint = ""
-                    if label == "C" and i == 1:
-                        hint = (" The hub angle is the slope of the deflection at the hub, "
-                                "phi_i'(0): the printed phi_1'(l), phi_n(l) are the erratum.")
-                    elif label == "B" and np.allclose(got * ref.total_inertia, exp * ref.total_inertia ** 2):
-                        hint = " B carries the factor 1/I_t."
-                    elif label == "A" and np.allclose(np.abs(got), np.abs(exp)):
-                        hint = " A sign is off: each mode is [0 1; -omega_i^2, -2 zeta_i omega_i]."
-                    elif label == "A" and i == 1:
-                        hint = " The rigid mode is a double integrator: its block is [0 1; 0 0]."
-                    return Feedback(False, msg + hint, ex)
+            mats = {}
+            for label, value, exp in zip("ABC", out, (ref.A, ref.B, ref.C)):
+                arr, problem = _array_problem(value, label, exp.shape)
+                if problem:
+                    return Feedback(False, f"for n_modes = {n}: {problem} (the state has 2n + 2 = "
+                                           f"{2 * n + 2} entries).", ex)
+                mats[label] = arr
+            for label, exp in zip("ABC", (ref.A, ref.B, ref.C)):
+                got = mats[label]
+                scale = np.abs(exp).max()
+                err = np.abs(got - exp) - _SS_RTOL * np.abs(exp) - 1e-12 * scale
+                if np.all(err <= 0):
+                    continue
+                i, j = np.unravel_index(np.argmax(err), exp.shape)
+                rel = abs(got[i, j] - exp[i, j]) / max(abs(exp[i, j]), 1e-300)
+                msg = (f"for {name}, n_modes = {n}: {label}[{i}, {j}] = {_fmt(got[i, j], _SS_RTOL)}, "
+                       f"expected {_fmt(exp[i, j], _SS_RTOL)} (the check is to {_SS_RTOL:g} relative).")
+                hint = ""
+                if label == "C" and i == 1:
+                    hint = (" The hub angle is the slope of the deflection at the hub, "
+                            "phi_i'(0): the printed phi_1'(l), phi_n(l) are the erratum.")
+                elif label == "B" and np.allclose(got * ref.total_inertia, exp * ref.total_inertia ** 2,
+                                                  rtol=1e-9):
+                    hint = " B carries the factor 1/I_t."
+                elif exp[i, j] != 0 and _close(got[i, j], -exp[i, j], 1e-9, 0.0):
+                    hint = (" That entry has the wrong sign: each mode's block is "
+                            "[0 1; -omega_i^2, -2 zeta_i omega_i].")
+                elif exp[i, j] != 0 and rel < 1e-4:
+                    hint = (f" It is off by a relative {rel:.1e} only: a rounded constant or a "
+                            "frequency computed another way; take omega_i and the shapes from "
+                            "hub_beam_modes and the parameters unrounded.")
+                elif label == "A" and i == 1:
+                    hint = " The rigid mode is a double integrator: its block is [0 1; 0 0]."
+                return Feedback(False, msg + hint, ex)
     return Feedback(True, "A, B and C agree with arm_model for both parameter sets and 1 to 3 modes.", ex)
 
 
 # --------------------------------------------------------------------------------------------
 # 3.2  the sliding poles of the paper's surface
 # --------------------------------------------------------------------------------------------
+#: what the exercise teaches: the real pole and the pair's natural frequency to 1e-3, and the
+#: pair's damping ratio (about 0.003, the point of the exercise) to 1 % of itself
+_POLE_RTOL, _ZETA_RTOL = 1e-3, 1e-2
+
+
 def _match(got: np.ndarray, expected: np.ndarray, rtol: float) -> bool:
     left = list(got)
     for e in expected:
@@ -248,18 +530,38 @@ def _match(got: np.ndarray, expected: np.ndarray, rtol: float) -> bool:
     return True
 
 
+def _pole_parts(p: np.ndarray):
+    """(real pole, natural frequency, damping ratio) of one real pole and a complex pair, or
+    None for another pattern."""
+    real = p[np.abs(p.imag) <= 1e-12 * np.maximum(np.abs(p), 1.0)]
+    pair = p[np.abs(p.imag) > 1e-12 * np.maximum(np.abs(p), 1.0)]
+    if len(real) != 1 or len(pair) != 2:
+        return None
+    wn = float(np.abs(pair[0]))
+    return float(real[0].real), wn, float(-pair[0].real / wn)
+
+
+@_checker("3.2")
 def check_sliding_poles(poles) -> Feedback:
     """Exercise 3.2: the three sliding poles [1/s] of the paper's surface (all c_i = 0.8931)
-    on the calibrated set's control model, to 1e-3 relative, in any order; a complex pole
-    must come with its conjugate."""
+    on the calibrated set's control model, in any order, a complex pole with its conjugate.
+
+    Judged on what the exercise teaches: the real pole and the pair's natural frequency to
+    1e-3 relative, the pair's damping ratio to 1 % of itself (it is about 0.003: a pole pair
+    within 1e-3 of |p| can still have a damping 30 % off).
+    """
     ex = "3.2"
     if poles is None:
         return Feedback(False, "Not yet implemented: the poles are still None. Compute them, then "
                                "run this cell again.", ex)
+    if isinstance(poles, str) or (isinstance(poles, (list, tuple, np.ndarray)) and
+                                  any(isinstance(v, str) for v in np.ravel(np.asarray(poles, dtype=object)))):
+        return Feedback(False, f"give the poles as numbers (complex numbers such as -0.05+15j), not "
+                               f"text: got {poles!r}.", ex)
     try:
         p = np.asarray(poles, dtype=complex).reshape(-1)
     except (TypeError, ValueError):
-        return Feedback(False, f"give the poles as three numbers, got {poles!r}.", ex)
+        return Feedback(False, f"give the poles as a list or array of three numbers, got {poles!r:.80}.", ex)
     cm = control_model(load_parameters("table1_calibrated"))
     expected = SlidingSurface(0.8931).sliding_poles(cm)
     if p.size != 3:
@@ -270,20 +572,35 @@ def check_sliding_poles(poles) -> Feedback:
     if not _match(p, np.conj(p), 1e-9):
         return Feedback(False, f"{np.round(p, 4).tolist()} is not closed under conjugation: a real "
                                "system's complex poles come in pairs a +- jb.", ex)
-    if _match(p, expected, 1e-3):
-        return Feedback(True, f"the sliding poles are {np.round(expected, 4).tolist()}: a real pole "
-                              "at -c1/c2 and a pair far less damped than the open-loop mode.", ex)
-    msg = f"got {np.round(p, 4).tolist()}, expected three poles, one of them real."
+    want = _pole_parts(expected)
+    have = _pole_parts(p)
+    if have is not None and _close(have[0], want[0], _POLE_RTOL, 0.0) and \
+            _close(have[1], want[1], _POLE_RTOL, 0.0) and _close(have[2], want[2], _ZETA_RTOL, 0.0):
+        return Feedback(True, f"the sliding poles are {want[0]:.4f} and a pair of natural frequency "
+                              f"{want[1]:.4f} rad/s and damping ratio {want[2]:.4f}: a real pole at "
+                              "-c1/c2 and a pair far less damped than the open-loop mode.", ex)
+    shown = ", ".join(f"{complex(v):.5g}" for v in p)
+    if have is None:
+        return Feedback(False, f"got [{shown}]: expected one real pole and a complex pair (the "
+                               "quadratic factor of the numerator has complex roots).", ex)
+    msg = (f"got a real pole {have[0]:.5g} and a pair with natural frequency {have[1]:.5g} rad/s "
+           f"and damping ratio {have[2]:.4g}; the check wants the real pole and the natural "
+           f"frequency to {_POLE_RTOL:g} relative and the damping ratio to {_ZETA_RTOL:.0%} of itself.")
     w, z, phi = cm.omega[0], cm.zeta[0], cm.slope_at_hub[0]
-    if _match(-p, expected, 1e-3):
+    open_loop = _pole_parts(np.r_[-1.0, np.roots([1.0, 2 * z * w, w * w])])
+    if have[0] > 0 and have[2] < 0:
         hint = " Every sign is flipped: the poles of a stable motion have negative real parts."
-    elif _match(p, np.r_[-1.0, np.roots([1.0, 2 * z * w, w * w])], 1e-3):
+    elif _close(have[1], open_loop[1], _POLE_RTOL, 0.0) and _close(have[2], open_loop[2], _ZETA_RTOL, 0.0):
         hint = (" Your pair is the open-loop first mode: on the surface the rigid and flexible "
                 f"accelerations are coupled, which adds phi_1'(0) s^2 = {phi:.4f} s^2 to the quadratic.")
-    elif np.any(np.isclose(p, -1.0, rtol=1e-3)):
+    elif _close(have[0], want[0], _POLE_RTOL, 0.0) and _close(have[1], want[1], _POLE_RTOL, 0.0):
+        hint = (" The real pole and the pair's frequency are right but its damping is not: the "
+                "damping is the small number the exercise is about; compute the pair from the "
+                "quadratic (1 + phi_1'(0)) s^2 + 2 zeta w s + w^2 without rounding its coefficients.")
+    elif _close(have[0], want[0], _POLE_RTOL, 0.0):
         hint = " The real pole is right; check the quadratic factor (1 + phi_1'(0)) s^2 + 2 zeta w s + w^2."
     else:
-        hint = (" Factor the numerator of c (sI - A)^-1 B with equal c_i: (1 + s) times a quadratic.")
+        hint = " Factor the numerator of c (sI - A)^-1 B with equal c_i: (1 + s) times a quadratic."
     return Feedback(False, msg + hint, ex)
 
 
@@ -319,12 +636,18 @@ def _average_cases() -> tuple[tuple, ...]:
     return tuple(cases)
 
 
+
 _AVERAGE_MISTAKES = (
     (lambda s, sp, up, ue, uep, g, d: (s - sp) / (g * d) - up + uep,
      "you used u_eq(T - delta) for the whole period: that is (11) with the integral of u_eq "
      "lagging one sample. The trapezoid (12) takes the mean (u_eq(T) + u_eq(T - delta)) / 2."),
     (lambda s, sp, up, ue, uep, g, d: (s - sp) / (g * d) - up + ue,
      "you used u_eq(T) for the whole period; the trapezoid (12) takes the mean of u_eq(T) and u_eq(T - delta)."),
+    (lambda s, sp, up, ue, uep, g, d: (s - sp) / (g * d) - up + (ue + uep),
+     "the 1/2 of the trapezoid is missing: (1/delta) integral u_eq dt = (u_eq(T) + u_eq(T - delta)) / 2."),
+    (lambda s, sp, up, ue, uep, g, d: (s - sp) / (g * d) - up + 1.5 * uep - 0.5 * ue,
+     "X_c has the wrong sign: X_c(T) = -(u_eq(T) - u_eq(T - delta)) / 2 is subtracted, "
+     "u_eq(T - delta) - X_c(T) = (u_eq(T) + u_eq(T - delta)) / 2."),
     (lambda s, sp, up, ue, uep, g, d: (s - sp) / (g * d) + up - 0.5 * (ue + uep),
      "the signs of the torque terms are flipped: s' = g (u + d - u_eq), so d = s'/g - u + u_eq."),
     (lambda s, sp, up, ue, uep, g, d: (s - sp) / (g * d) + up + 0.5 * (ue + uep),
@@ -337,39 +660,51 @@ _AVERAGE_MISTAKES = (
      "the factor 1/g = I_t / (c2 + c4 phi_1'(0)) is missing."),
     (lambda s, sp, up, ue, uep, g, d: (sp - s) / (g * d) - up + 0.5 * (ue + uep),
      "s(T) - s(T - delta) has the wrong sign (newest minus oldest)."),
+    (lambda s, sp, up, ue, uep, g, d: (s - sp) / (g * d) - ue + 0.5 * (ue + uep),
+     "you subtracted u_eq(T) where the held torque u(T - delta) belongs: the torque applied over "
+     "the last period is the one computed at its start."),
 )
+_AVG_RTOL = 1e-9
 
 
+@_checker("4.2")
 def check_disturbance_average(f) -> Feedback:
     """Exercise 4.2: ``f(s, s_prev, u_prev, u_eq, u_eq_prev, g, delta) -> float``, the average
     of d over the last period, (13), written with the torque u(T - delta) held over it.
 
     Cases come from the library's :class:`~flexarm_lib.controllers.SMCDE` itself (its
-    ``d_avg`` after a step), with boundary layer and signum, three periods, and edge cases.
+    ``d_avg`` after a step), with boundary layer and signum, three periods, and edge cases;
+    to 1e-9 relative.
     """
     ex = "4.2"
     if f is None:
         return _not_implemented(ex, "the function")
+    if not callable(f):
+        return Feedback(False, f"give the function itself, not a {type(f).__name__}.", ex)
+    names = "(s, s_prev, u_prev, u_eq, u_eq_prev, g, delta)"
     for case in _average_cases():
         args, expected = case[:7], case[7]
         out, err = _call(f, args)
+        shown_args = ", ".join(_fmt(a, _AVG_RTOL) for a in args)
         if err:
-            return Feedback(False, f"your function raised {err} for (s, s_prev, u_prev, u_eq, u_eq_prev, "
-                                   f"g, delta) = {tuple(round(a, 6) for a in args)}.", ex)
+            return Feedback(False, f"your function raised {err} for {names} = ({shown_args}).", ex)
         if out is None:
             return _not_implemented(ex, "your function")
-        got = _as_float(out)
-        if got is not None and _close(got, expected, 1e-9, 1e-12):
+        problem = _type_problem(out, "the average in N m")
+        if problem:
+            return Feedback(False, f"for {names} = ({shown_args}) {problem}.", ex)
+        got = float(out)
+        if _close(got, expected, _AVG_RTOL, 1e-12):
             continue
-        shown = "not a finite number" if got is None else f"{got:.6g}"
-        msg = (f"for (s, s_prev, u_prev, u_eq, u_eq_prev, g, delta) = "
-               f"({', '.join(f'{a:.4g}' for a in args)}) you return {shown}, expected {expected:.6g} N m.")
+        msg = (f"for {names} = ({shown_args}) you return {_fmt(got, _AVG_RTOL)}, expected "
+               f"{_fmt(expected, _AVG_RTOL)} N m (to {_AVG_RTOL:g} relative).")
         outs = [_as_float(_call(f, c[:7])[0]) for c in _average_cases()]
         for wrong, hint in _AVERAGE_MISTAKES:
             if all(o is not None and _close(o, wrong(*c[:7]), 1e-9, 1e-12)
                    for o, c in zip(outs, _average_cases())):
                 return Feedback(False, msg + " It looks as if " + hint, ex)
-        return Feedback(False, msg + " Start from s' = g (u + d - u_eq) integrated over one period.", ex)
+        return Feedback(False, msg + (_rounding_hint(got, expected) or
+                                      " Start from s' = g (u + d - u_eq) integrated over one period."), ex)
     return Feedback(True, "your d_average agrees with the library's SMCDE to 1e-9 on 15 cases "
                           "(signum and boundary layer, delta from 0.1 to 20 ms, constant s and u_eq).", ex)
 
@@ -377,6 +712,9 @@ def check_disturbance_average(f) -> Feedback:
 # --------------------------------------------------------------------------------------------
 # 4.3  the Taylor extrapolation (14)
 # --------------------------------------------------------------------------------------------
+_EXT_RTOL = 1e-9
+
+
 def _extrapolation_cases(order: int) -> list[list[float]]:
     """Histories (newest first) of length order + 1: constant, ramp, parabola, cubic, a sampled
     sine and random values."""
@@ -387,60 +725,110 @@ def _extrapolation_cases(order: int) -> list[list[float]]:
             list(rng.normal(size=order + 1))]
 
 
+def _student_weights(f, order: int):
+    """The weights w with f(h, order) = w . h, read from unit histories, if f is linear on the
+    checker's cases (else None)."""
+    w = []
+    for j in range(order + 1):
+        out, err = _call(f, ([1.0 if i == j else 0.0 for i in range(order + 1)], order))
+        v = None if err else _as_float(out)
+        if v is None:
+            return None
+        w.append(v)
+    w = np.array(w)
+    for hist in _extrapolation_cases(order):
+        out, err = _call(f, (list(hist), order))
+        v = None if err else _as_float(out)
+        if v is None or not _close(v, float(np.dot(w, hist)), 1e-9, 1e-12):
+            return None
+    return w
+
+
+def _nabla_weights(order: int, sign: float) -> np.ndarray:
+    """sum_i (sign)^i nabla^i d(T) as weights on the history (newest first)."""
+    w = np.zeros(order + 1)
+    for i in range(order + 1):
+        for j in range(i + 1):
+            w[j] += sign**i * (-1) ** j * math.comb(i, j)
+    return w
+
+
+@_checker("4.3")
 def check_extrapolation(f) -> Feedback:
     """Exercise 4.3: ``f(history, order) -> float``, d_estimated of (14) from the past averages
     ``history`` = [d_average(T), d_average(T - delta), ...] (newest first, order + 1 values),
     for order 0 to 3.
 
     Expected: the library's polynomial extrapolation (:func:`extrapolation_weights`), exact
-    for a polynomial of degree ``order`` in the averages. Each order is judged separately.
+    for a polynomial of degree ``order`` in the averages. Each order is judged separately; the
+    student gets a copy of each history (a function that changes it in place changes nothing).
     """
     ex = "4.3"
     if f is None:
         return _not_implemented(ex, "the function")
+    if not callable(f):
+        return Feedback(False, f"give the function itself, not a {type(f).__name__}.", ex)
     results, first_fail = {}, None
     for order in range(4):
         w = extrapolation_weights(order)
         ok = True
         for hist in _extrapolation_cases(order):
             out, err = _call(f, (list(hist), order))
+            shown_hist = "[" + ", ".join(_fmt(v, _EXT_RTOL) for v in hist) + "]"
             if err:
-                return Feedback(False, f"for order {order} and history {np.round(hist, 4).tolist()} your "
+                return Feedback(False, f"for order {order} and history {shown_hist} your "
                                        f"function raised {err}.", ex)
             if out is None:
                 return _not_implemented(ex, "your function")
-            got, expected = _as_float(out), float(np.dot(w, hist))
-            if got is None or not _close(got, expected, 1e-9, 1e-12):
+            problem = _type_problem(out, "the estimate in N m")
+            if problem:
+                return Feedback(False, f"for order {order} and history {shown_hist} {problem}.", ex)
+            got, expected = float(out), float(np.dot(w, hist))
+            if not _close(got, expected, _EXT_RTOL, 1e-12):
                 ok = False
                 if first_fail is None:
-                    first_fail = (order, hist, got, expected)
+                    first_fail = (order, shown_hist, got, expected)
                 break
         results[order] = ok
     if all(results.values()):
         return Feedback(True, "orders 0 to 3 all extrapolate like the library (exact for a polynomial "
                               "of the order's degree).", ex)
-    order, hist, got, expected = first_fail
+    order, shown_hist, got, expected = first_fail
     right = [o for o, ok in results.items() if ok]
     summary = (f"Right for order{'s' if len(right) > 1 else ''} {', '.join(map(str, right))}; "
                if right else "Wrong for every order; ")
-    shown = "not a finite number" if got is None else f"{got:.6g}"
-    msg = (summary + f"for order {order} and history {np.round(hist, 4).tolist()} (newest first) "
-           f"you return {shown}, expected {expected:.6g}.")
-    backward = float(np.dot(extrapolation_weights(order, "backward"), hist))
-    if got is not None and _close(got, backward, 1e-9, 1e-12) and order >= 2:
+    msg = (summary + f"for order {order} and history {shown_hist} (newest first) "
+           f"you return {_fmt(got, _EXT_RTOL)}, expected {_fmt(expected, _EXT_RTOL)}.")
+    ws = _student_weights(f, order)
+    w = extrapolation_weights(order)
+    if _rounding_hint(got, expected):
+        return Feedback(False, msg + _rounding_hint(got, expected), ex)
+    same = lambda a, b: a is not None and np.allclose(a, b, rtol=1e-9, atol=1e-12)
+    if ws is None:
+        hint = (" Your function is not a fixed weighted sum of the history, as (14) is: "
+                "d_est = sum_i delta^i d^(i)(T) / i!, with each derivative a combination of the averages.")
+    elif same(ws, extrapolation_weights(order, "backward")) and order >= 2:
         hint = (" You took the derivatives literally as backward differences, "
-                "d^(i) = nabla^i d / delta^i. That is exact for orders 0 and 1, but nabla^2 d / delta^2 "
-                "is the second derivative at T - delta (the middle of the three averages), not at T, "
-                "so the series is only first-order accurate. Use the derivatives at T of the "
-                "polynomial through the last order + 1 averages: then (14) becomes Newton's backward "
-                "formula, d_est = sum_i nabla^i d_average(T).")
-    elif got is not None and _close(got, hist[0], 1e-9, 1e-12):
+                "d^(i) = nabla^i d / delta^i. For orders 0 and 1 that is exact, but for order 2 the "
+                "curve through three averages is a quadratic, whose nabla^2 / delta^2 is exact while "
+                "nabla / delta is its slope at T - delta/2, not at T (the table: nabla^i / delta^i "
+                "is the i-th derivative at T - i delta / 2). Use the derivatives at T of that "
+                "polynomial: then (14) becomes Newton's backward formula, d_est = sum_i nabla^i d_average(T).")
+    elif same(ws[::-1], w):
+        hint = (" You read the history oldest first: history[0] is the newest average d_average(T), "
+                "history[-1] the oldest.")
+    elif same(ws, _nabla_weights(order, -1.0)):
+        hint = (" The differences have the wrong sign: nabla d(T) = d(T) - d(T - delta), the newest "
+                "minus the one before.")
+    elif order >= 1 and same(ws, np.eye(order + 1)[0]):
         hint = (" You return the newest average for every order: that is order 0, which leaves the "
                 "lag of the average. Order n adds the terms delta^i d^(i)(T) / i! up to i = n.")
-    elif got is not None and len(hist) > 1 and _close(got, hist[-1], 1e-9, 1e-12):
-        hint = " You used the oldest average: history is newest first, history[0] = d_average(T)."
+    elif not _close(float(np.sum(ws)), 1.0, 1e-9, 1e-12):
+        hint = (f" A constant history must return the constant, but your weights on the history add "
+                f"up to {np.sum(ws):.6g}, not 1: check the sign and the factorial of each term.")
     else:
-        hint = " A constant history must return the constant; a ramp must continue the ramp by one step."
+        hint = (" A ramp must continue the ramp by one step, a parabola the parabola: write the "
+                "polynomial through the last order + 1 averages and evaluate it one period ahead.")
     return Feedback(False, msg + hint, ex)
 
 
@@ -451,8 +839,39 @@ _LAW_CASES = ((0.5, 2 * np.pi * 4.15, 1e-3, 1), (0.5, 2 * np.pi * 10.0, 1e-3, 1)
               (0.5, 2 * np.pi * 4.15, 1e-3, 0), (1.0, 2 * np.pi * 10.0, 5e-3, 2),
               (0.2, 2 * np.pi * 40.0, 2e-3, 1), (0.5, 2 * np.pi * 1.0, 1e-4, 3),
               (0.5, 2 * np.pi * 25.0, 1e-2, 0))
+_LAW_RTOL = 1e-6
 
 
+def _law(A, w, delta, n, sinc):
+    x = w * delta
+    sc = sinc(x)
+    return math.sqrt(0.5 * A * A * (1 - sc * sc) + 0.5 * A * A * sc * sc * (2 * math.sin(x / 2)) ** (2 * n + 2))
+
+
+_LAW_MISTAKES = (
+    (lambda A, w, d, n: A * math.sqrt(0.5 * (1 - (math.sin(w * d / 2) / (w * d / 2)) ** 2)),
+     "that is the hold part alone: add the prediction part in quadrature (it dominates for order 0)."),
+    (lambda A, w, d, n: A * w * d / math.sqrt(24),
+     "that is the small-angle limit A omega delta / sqrt(24) of the hold part; use the exact sinc."),
+    (lambda A, w, d, n: _law(A, w, d, n, lambda x: float(np.sinc(x / 2))),
+     "numpy's sinc(t) is sin(pi t) / (pi t): np.sinc(x / 2) is sin(pi x / 2) / (pi x / 2). Call it "
+     "with x / (2 pi), or write sin(x/2) / (x/2)."),
+    (lambda A, w, d, n: _law(A, w, d, n, lambda x: float(np.sinc(x))),
+     "numpy's sinc(t) is sin(pi t) / (pi t): call it with x / (2 pi), or write sin(x/2) / (x/2)."),
+    (lambda A, w, d, n: _law(A, w, d, n, lambda x: math.sin(x) / x),
+     "the sinc of the hold is sin(x/2) / (x/2), the mean of e^{j omega t} over one period, not sin(x) / x."),
+    (lambda A, w, d, n: math.sqrt(2) * _law(A, w, d, n, lambda x: math.sin(x / 2) / (x / 2)),
+     "off by sqrt 2: the RMS of A sin is A / sqrt 2."),
+    (lambda A, w, d, n: _law(A, w, d, n, lambda x: math.sin(x / 2) / (x / 2)) ** 2,
+     "that is the mean square: the law gives the RMS, its square root."),
+    (lambda A, w, d, n: _law(A, w, d, n - 1, lambda x: math.sin(x / 2) / (x / 2)) if n > 0 else
+     _law(A, w, d, -1, lambda x: math.sin(x / 2) / (x / 2)),
+     "the power of the prediction error is one short: order n leaves |2 sin(x/2)|^(n+1), so its "
+     "square has the power 2n + 2."),
+)
+
+
+@_checker("5.2")
 def check_error_law(f) -> Feedback:
     """Exercise 5.2: ``f(amplitude, omega, delta, order) -> float``, the predicted RMS of the
     continuous estimation error d - d_est [N m] for d = amplitude sin(omega t) and Taylor order
@@ -462,36 +881,33 @@ def check_error_law(f) -> Feedback:
     ex = "5.2"
     if f is None:
         return _not_implemented(ex, "the function")
+    if not callable(f):
+        return Feedback(False, f"give the function itself, not a {type(f).__name__}.", ex)
     for A, w, d, n in _LAW_CASES:
         out, err = _call(f, (A, w, d, n))
+        where = f"A = {A} N m, omega = {w:.6g} rad/s, delta = {d * 1e3:g} ms, order {n}"
         if err:
-            return Feedback(False, f"your function raised {err} for A = {A}, omega = {w:.4g}, "
-                                   f"delta = {d}, order {n}.", ex)
+            return Feedback(False, f"your function raised {err} for {where}.", ex)
         if out is None:
             return _not_implemented(ex, "your function")
-        got = _as_float(out)
-        law = estimation_error_law(A, w, d, n)
-        expected = float(law["total"])
-        if got is not None and _close(got, expected, 1e-6):
+        problem = _type_problem(out, "the RMS error in N m")
+        if problem:
+            return Feedback(False, f"for {where} {problem}.", ex)
+        got = float(out)
+        expected = float(estimation_error_law(A, w, d, n)["total"])
+        if _close(got, expected, _LAW_RTOL):
             continue
-        shown = "not a finite number" if got is None else f"{got:.6g}"
-        msg = (f"for A = {A} N m, omega = {w:.4g} rad/s, delta = {d * 1e3:g} ms, order {n} "
-               f"(omega delta = {w * d:.4f} rad) you return {shown}, expected {expected:.6g} N m.")
-        x = w * d
-        if got is None:
-            hint = ""
-        elif _close(got, float(law["hold"]), 1e-6):
-            hint = " That is the hold part alone: add the prediction part in quadrature (it dominates for order 0)."
-        elif _close(got, A * x / math.sqrt(24), 1e-6):
-            hint = " That is the small-angle limit A omega delta / sqrt(24) of the hold part; use the exact sinc."
-        elif _close(got, expected * math.sqrt(2), 1e-6) or _close(got, expected ** 2, 1e-6):
-            hint = " Off by sqrt 2 or squared: the RMS of A sin is A / sqrt 2, and the law gives a mean square."
-        elif _close(got, float(estimation_error_law(A, w, d / (2 * np.pi), n)["total"]), 1e-6) or \
-                _close(got, float(estimation_error_law(A, w * np.pi, d, n)["total"]), 1e-4):
-            hint = " numpy's sinc(t) is sin(pi t)/(pi t): call it with x / (2 pi), or write sin(x/2)/(x/2)."
-        else:
-            hint = (" The mean square is (A^2/2)(1 - sinc^2) + (A^2/2) sinc^2 (2 sin(x/2))^(2n+2), "
-                    "with x = omega delta and sinc = sin(x/2)/(x/2).")
+        msg = (f"for {where} (omega delta = {w * d:.4f} rad) you return {_fmt(got, _LAW_RTOL)}, "
+               f"expected {_fmt(expected, _LAW_RTOL)} N m (to {_LAW_RTOL:g} relative).")
+        for wrong, hint in _LAW_MISTAKES:
+            try:
+                if _close(got, float(wrong(A, w, d, n)), _LAW_RTOL):
+                    return Feedback(False, msg + " It looks as if " + hint, ex)
+            except (ValueError, ZeroDivisionError, OverflowError):
+                continue
+        hint = _rounding_hint(got, expected) or (
+            " The mean square is (A^2/2)(1 - sinc^2) + (A^2/2) sinc^2 (2 sin(x/2))^(2n+2), "
+            "with x = omega delta and sinc = sin(x/2)/(x/2).")
         return Feedback(False, msg + hint, ex)
     return Feedback(True, f"your law agrees with estimation_error_law to 1e-6 on {len(_LAW_CASES)} cases "
                           "(omega delta from 6e-4 to 1.6 rad, orders 0 to 3).", ex)
@@ -500,95 +916,164 @@ def check_error_law(f) -> Feedback:
 # --------------------------------------------------------------------------------------------
 # 6.1  a designed sliding surface
 # --------------------------------------------------------------------------------------------
+_DESIGN_RTOL = 1e-6
+
+
 def _design_cases():
     cal = control_model(load_parameters("table1_calibrated"))
     prn = control_model(load_parameters("table1"))
-    return ((cal, [-2.0, complex(-10.556, 10.77), complex(-10.556, -10.77)], 0.8931),
-            (cal, [-1.0, -5.0, -20.0], 1.0),
-            (prn, [-3.0, complex(-8.0, 6.0), complex(-8.0, -6.0)], 0.5),
-            (cal, [-0.5, complex(-2.0, 14.9), complex(-2.0, -14.9)], 2.0))
+    return ((cal, (-2.0, complex(-10.556, 10.77), complex(-10.556, -10.77)), 0.8931),
+            (cal, (-1.0, -5.0, -20.0), 1.0),
+            (prn, (-3.0, complex(-8.0, 6.0), complex(-8.0, -6.0)), 0.5),
+            (cal, (-0.5, complex(-2.0, 14.9), complex(-2.0, -14.9)), 2.0))
 
 
+def _poles_text(poles) -> str:
+    fmt = lambda v: f"{v.real:.7g}{v.imag:+.7g}j" if v.imag else f"{v.real:.7g}"
+    return "[" + ", ".join(fmt(complex(v)) for v in poles) + "]"
+
+
+def _c_text(c) -> str:
+    return "[" + ", ".join(f"{v:.7g}" for v in c) + "]"
+
+
+@_checker("6.1")
 def check_surface_design(f) -> Feedback:
     """Exercise 6.1: ``f(model, poles, c2) -> [c1, c2, c3, c4]``, the gradients whose sliding
     poles (the zeros of c (sI - A)^-1 B on the control model) are ``poles``, with c2 as given.
 
-    The sliding poles of the student's surface are computed by
-    :meth:`SlidingSurface.sliding_poles` (an eigenvalue problem, independent of the linear
-    equations the student solves) and compared with the requested ones to 1e-6 relative.
+    The student gets copies of the model and of the pole list; the sliding poles of the
+    student's surface are computed by :meth:`SlidingSurface.sliding_poles` (an eigenvalue
+    problem, independent of the linear equations the student solves) and compared with the
+    checker's own copy of the requested poles to 1e-6 relative.
     """
     ex = "6.1"
     if f is None:
         return _not_implemented(ex, "the function")
+    if not callable(f):
+        return Feedback(False, f"give the function itself, not a {type(f).__name__}.", ex)
     for model, poles, c2 in _design_cases():
-        out, err = _call(f, (model, poles, c2))
+        out, err = _call(f, (model, list(poles), c2))
         if err:
-            return Feedback(False, f"your function raised {err} for poles {poles}, c2 = {c2}.", ex)
+            return Feedback(False, f"your function raised {err} for poles {_poles_text(poles)}, c2 = {c2}.", ex)
         if out is None:
             return _not_implemented(ex, "your function")
+        if isinstance(out, str) or (isinstance(out, (list, tuple)) and any(isinstance(v, str) for v in out)):
+            return Feedback(False, f"return the four gradients as numbers, not text: got {out!r:.80}.", ex)
         try:
-            c = np.asarray(out, dtype=float).reshape(-1)
+            arr = np.asarray(out)
+            if np.iscomplexobj(arr):
+                return Feedback(False, f"your gradients are complex ({arr.dtype}); they must be real: "
+                                       "solve the equations with real coefficients (the pole pair's "
+                                       "product and sum are real).", ex)
+            c = arr.astype(float).reshape(-1)
         except (TypeError, ValueError):
-            return Feedback(False, "return the four gradients [c1, c2, c3, c4] as numbers.", ex)
+            return Feedback(False, f"return the four gradients [c1, c2, c3, c4] as numbers, got "
+                                   f"{out!r:.80}.", ex)
         if c.size != 4 or not np.all(np.isfinite(c)):
-            return Feedback(False, f"return four finite gradients, got {out!r}.", ex)
+            return Feedback(False, f"return four finite gradients [c1, c2, c3, c4], got {out!r:.80}.", ex)
         if not _close(c[1], c2, 1e-12):
             return Feedback(False, f"c2 = {c[1]:.6g}, but it must stay as given ({c2}): s is defined "
                                    "up to a factor, and c2 fixes that factor.", ex)
-        surf = SlidingSurface(c)
-        got = np.linalg.eigvals(surf.sliding_dynamics(model))
         want = np.asarray(poles, dtype=complex)
-        if _match(got, want, 1e-6):
+        try:
+            surf = SlidingSurface(c)
+            with np.errstate(all="ignore"):
+                got = np.linalg.eigvals(surf.sliding_dynamics(model))
+        except FlexarmError as exc:
+            return Feedback(False, f"for poles {_poles_text(poles)} your c = {_c_text(c)} gives "
+                                   f"no sliding dynamics ({exc}).", ex)
+        except (np.linalg.LinAlgError, ValueError, ZeroDivisionError, OverflowError):
+            got = np.array([np.nan])
+        if not np.all(np.isfinite(got)):
+            return Feedback(False, f"for poles {_poles_text(poles)} your c = {_c_text(c)} gives no finite "
+                                   "sliding poles: the gradients are far too large.", ex)
+        if _match(got, want, _DESIGN_RTOL):
             try:                                           # g > 0 is required for the reaching law
                 surf.input_gain(model)
             except ValueError:
                 return Feedback(False, f"the poles are right but c2 + c4 phi_1'(0) <= 0 for c = "
-                                       f"{np.round(c, 4).tolist()}: no k > 0 can reach that surface.", ex)
+                                       f"{_c_text(c)}: no k > 0 can reach that surface.", ex)
             continue
-        msg = (f"for poles {np.round(want, 3).tolist()} your c = {np.round(c, 4).tolist()} gives sliding "
-               f"poles {np.round(np.sort_complex(got), 3).tolist()}.")
+        msg = (f"for poles {_poles_text(want)} your c = {_c_text(c)} gives sliding poles "
+               f"{_poles_text(np.sort_complex(got))} (to {_DESIGN_RTOL:g} relative).")
         hint = (" Match the cubic b1 (c1 + c2 s)(s^2 + 2 zeta w s + w^2) + b2 s^2 (c3 + c4 s) to "
                 "K (s - p1)(s - p2)(s - p3): four linear equations in c1, c3, c4 and K.")
-        if _match(-got, want, 1e-6):
+        if _match(-got, want, _DESIGN_RTOL):
             hint = " Every pole has the wrong sign: (s - p) has the root p, not -p."
+        elif np.all(got.real > 0):
+            hint = (" Your poles are unstable: check the sign of the right-hand side of your linear "
+                    "equations, K times the coefficients of (s - p1)(s - p2)(s - p3).")
         return Feedback(False, msg + hint, ex)
     return Feedback(True, "your gradients place the sliding poles where asked, to 1e-6, on four cases "
                           "(both parameter sets, real and complex poles, four values of c2).", ex)
 
 
+# --------------------------------------------------------------------------------------------
+# 7.4  the ESO's gains
+# --------------------------------------------------------------------------------------------
+def _eso_cases():
+    """Six fixed cases and four drawn afresh at every check (a table of the fixed cases is not
+    an answer)."""
+    rng = np.random.default_rng()
+    fresh = [(float(rng.uniform(0.05, 0.95)), float(rng.uniform(0.02, 0.5))) for _ in range(4)]
+    return [(p, gd) for p in (0.0, 0.5, 0.9) for gd in (0.075, 0.2)] + fresh
+
+
+@_checker("7.4")
 def check_eso_gains(f) -> Feedback:
     """Exercise 7.4: ``f(p, g_delta) -> (l1, l2)``, the gains of the ESO on the sliding variable
     whose error dynamics e(T + delta) = (I - L C) A e(T), A = [[1, g delta], [0, 1]], C = [1, 0],
     L = [l1, l2], have the double pole p.
 
     The student's gains are put into that matrix and its characteristic polynomial (trace and
-    determinant) compared with (z - p)^2, on six cases; then the gains drive the library's ESO
-    update on a constant disturbance, which must converge to it.
+    determinant) compared with (z - p)^2, on six fixed cases and four drawn at random; then
+    the gains drive the library's ESO update on a constant disturbance, which must converge.
     """
     ex = "7.4"
     if f is None:
         return _not_implemented(ex, "the function")
-    for p in (0.0, 0.5, 0.9):
-        for gd in (0.075, 0.2):
-            out, err = _call(f, (p, gd))
-            if err:
-                return Feedback(False, f"your function raised {err} for p = {p}, g delta = {gd}.", ex)
-            if out is None:
-                return _not_implemented(ex, "your function")
-            try:
-                l1, l2 = (float(v) for v in out)
-            except (TypeError, ValueError):
-                return Feedback(False, f"return the two gains (l1, l2) as numbers, got {out!r}.", ex)
-            M = (np.eye(2) - np.outer([l1, l2], [1.0, 0.0])) @ np.array([[1.0, gd], [0.0, 1.0]])
-            got = (np.trace(M), np.linalg.det(M))
-            if not (_close(got[0], 2 * p, 1e-9, 1e-12) and _close(got[1], p * p, 1e-9, 1e-12)):
-                poles = np.round(np.linalg.eigvals(M), 4).tolist()
-                return Feedback(False, f"for p = {p}, g delta = {gd} your gains ({l1:.4g}, {l2:.4g}) put the "
-                                       f"error poles at {poles}, not a double pole at {p}. Hint: det "
-                                       "(I - L C) A = 1 - l1 and trace = 2 - l1 - l2 g delta.", ex)
+    if not callable(f):
+        return Feedback(False, f"give the function itself, not a {type(f).__name__}.", ex)
+
+    def gains(p, gd):
+        out, err = _call(f, (p, gd))
+        if err:
+            raise _Stop(f"your function raised {err} for p = {p:.6g}, g delta = {gd:.6g}.")
+        if out is None:
+            return None
+        if isinstance(out, (str, bytes)) or not hasattr(out, "__len__") or len(out) != 2:
+            raise _Stop(f"return the two gains (l1, l2) as a tuple of two numbers, got {out!r:.80} "
+                        f"for p = {p:.6g}, g delta = {gd:.6g}.")
+        vals = []
+        for name, v in zip(("l1", "l2"), out):
+            problem = _type_problem(v, f"{name} as a number")
+            if problem:
+                raise _Stop(f"for p = {p:.6g}, g delta = {gd:.6g}: {problem.replace('you return', name + ' is')}.")
+            vals.append(float(v))
+        return vals
+
+    for p, gd in _eso_cases():
+        out = gains(p, gd)
+        if out is None:
+            return _not_implemented(ex, "your function")
+        l1, l2 = out
+        M = (np.eye(2) - np.outer([l1, l2], [1.0, 0.0])) @ np.array([[1.0, gd], [0.0, 1.0]])
+        tr, det = float(np.trace(M)), float(np.linalg.det(M))
+        if not (_close(tr, 2 * p, 1e-9, 1e-12) and _close(det, p * p, 1e-9, 1e-12)):
+            poles = np.roots([1.0, -tr, det])
+            shown = ", ".join(f"{complex(z):.6g}" if abs(complex(z).imag) > 0 else f"{complex(z).real:.6g}"
+                              for z in poles)
+            return Feedback(False, f"for p = {p:.6g}, g delta = {gd:.6g} your gains ({l1:.6g}, {l2:.6g}) "
+                                   f"put the error poles at [{shown}], not a double pole at {p:.6g}. "
+                                   "Write (I - L C) A out as a 2 x 2 matrix; its characteristic "
+                                   "polynomial z^2 - trace z + det must equal (z - p)^2.", ex)
     # the gains at work: a constant disturbance seen through s' = g (v + d)
     p, gd, d = 0.6, 0.075, 0.3
-    l1, l2 = (float(v) for v in f(p, gd))
+    out = gains(p, gd)
+    if out is None:
+        return _not_implemented(ex, "your function")
+    l1, l2 = out
     s = s_hat = d_hat = 0.0
     for _ in range(200):
         s += gd * d                                       # v = 0: the increment of s is g delta d
@@ -596,6 +1081,6 @@ def check_eso_gains(f) -> Feedback:
         s_hat, d_hat = s_hat + gd * d_hat + l1 * e, d_hat + l2 * e
     if not _close(d_hat, d, 1e-9, 1e-12):
         return Feedback(False, f"the poles are right, but with your gains the estimate of a constant "
-                               f"{d} N m ends at {d_hat:.6g}.", ex)
-    return Feedback(True, "your gains place both error poles at p on six cases, and the observer they "
-                          "make estimates a constant disturbance exactly.", ex)
+                               f"{d} N m ends at {d_hat:.10g}.", ex)
+    return Feedback(True, "your gains place both error poles at p on ten cases (four of them drawn at "
+                          "random), and the observer they make estimates a constant disturbance exactly.", ex)

@@ -1,6 +1,7 @@
 """The exercise checkers: each accepts a right answer written independently here, and rejects
 each usual wrong answer with a message that names the mistake."""
 import math
+import re
 from math import comb, factorial
 
 import numpy as np
@@ -64,14 +65,14 @@ def test_characteristic_rejects_wrong_sign_of_hub_term():
     assert not fb.passed and "hub term" in fb.message and "sign" in fb.message
 
 
-@pytest.mark.parametrize("wrong", [
-    lambda lam, r: char_right(lam, 0) - r * lam**3 * math.cos(lam) * math.cosh(lam),   # no "1 +"
-    lambda lam, r: char_right(lam, 0) - r * lam**2 * (1 + math.cos(lam) * math.cosh(lam)),  # lam^2
-    lambda lam, r: char_right(lam, 0),                                                  # no hub term
+@pytest.mark.parametrize("wrong, phrase", [
+    (lambda lam, r: char_right(lam, 0) - r * lam**3 * math.cos(lam) * math.cosh(lam), "'1 +'"),
+    (lambda lam, r: char_right(lam, 0) - r * lam**2 * (1 + math.cos(lam) * math.cosh(lam)), "lambda^2"),
+    (lambda lam, r: char_right(lam, 0), "does not depend on r"),
 ])
-def test_characteristic_rejects_missing_term(wrong):
+def test_characteristic_rejects_missing_term(wrong, phrase):
     fb = ex.check_characteristic_function(wrong)
-    assert not fb.passed and "r = 0 roots are right" in fb.message
+    assert not fb.passed and phrase in fb.message
 
 
 def test_characteristic_rejects_wrong_beam_part():
@@ -269,3 +270,310 @@ def test_surface_design_checker_agrees_with_a_second_method(cm):
     poles = [-1.0, -5.0, -20.0]
     c = design_by_least_squares(cm, poles, 1.0)
     assert np.allclose(c, fl.design_surface(cm, poles, 1.0).c, rtol=1e-5)
+
+
+# ================================================================== soundness (issues 20, 24)
+# Every wrong answer the two reviews listed, and more: none passes, none crashes, each is told
+# what is wrong; the right answers written differently still pass.
+
+def test_characteristic_accepts_the_numerical_determinant():
+    """The 2 x 2 determinant of notebook 01's step 3, evaluated numerically: right, although
+    cancellation at r = 1e4 moves its roots by ~1e-5."""
+    def det_form(lam, r):
+        s, c, S, C = math.sin(lam), math.cos(lam), math.sinh(lam), math.cosh(lam)
+        m = 0.5 * r * lam**3
+        return np.linalg.det(np.array([[-s - m * (c + C), S - m * (c + C)],
+                                       [-c + m * (s - S), C + m * (s - S)]]))
+    assert ex.check_characteristic_function(det_form).passed
+
+
+def test_characteristic_names_the_students_line_when_it_raises_in_the_root_search():
+    def raises_near_a_root(lam, r):
+        if 1.87 < lam < 1.88:
+            raise ValueError("boom")
+        return char_right(lam, r)
+    fb = ex.check_characteristic_function(raises_near_a_root)
+    assert not fb.passed and "ValueError: boom" in fb.message
+    assert 'raise ValueError("boom")' in fb.message and "line" in fb.message
+
+
+def test_characteristic_wrong_returned_types_are_named():
+    assert "string" in ex.check_characteristic_function(lambda lam, r: str(char_right(lam, r))).message
+    assert "complex" in ex.check_characteristic_function(lambda lam, r: complex(char_right(lam, r))).message
+    assert "values" in ex.check_characteristic_function(lambda lam, r: [char_right(lam, r)]).message
+    assert "function itself" in ex.check_characteristic_function(3.0).message
+
+
+def test_call_budget_and_time_limit_stop_a_slow_function(monkeypatch):
+    calls = []
+
+    def slow(lam, r):
+        calls.append(lam)
+        return char_right(lam, r)
+    monkeypatch.setattr(ex, "CALL_LIMIT", 100)
+    fb = ex.check_characteristic_function(slow)
+    assert not fb.passed and "faster" in fb.message and len(calls) == 100
+    monkeypatch.setattr(ex, "CALL_LIMIT", 5000)
+    monkeypatch.setattr(ex, "TIME_LIMIT", 0.3)
+
+    def forever(lam, r):
+        while True:
+            pass
+    fb = ex.check_characteristic_function(forever)
+    assert not fb.passed and "time limit" in fb.message
+
+
+def test_a_student_except_cannot_swallow_the_time_limit(monkeypatch):
+    monkeypatch.setattr(ex, "TIME_LIMIT", 0.3)
+
+    def stubborn(*args):
+        while True:
+            try:
+                while True:
+                    pass
+            except Exception:
+                continue
+    assert "time limit" in ex.check_error_law(stubborn).message
+
+
+def test_output_is_capped(capsys):
+    def chatty(lam, r):
+        print("x" * 10_000)
+        return char_right(lam, r)
+    assert ex.check_characteristic_function(chatty).passed
+    out = capsys.readouterr().out
+    assert len(out) < ex.OUTPUT_LIMIT + 300 and "more characters printed by your function" in out
+
+
+def test_state_space_python_control_object_is_told_the_expected_type():
+    control = pytest.importorskip("control")
+
+    def as_ss(params, n):
+        A, B, C = state_space_right(params, n)
+        return control.ss(A, B, C, np.zeros((2, 1)))
+    fb = ex.check_state_space(as_ss)
+    assert not fb.passed and "StateSpace" in fb.message and "sys.A" in fb.message
+
+
+@pytest.mark.parametrize("wrong, phrase", [
+    (lambda p, n: (state_space_right(p, n)[0] + 5j, *state_space_right(p, n)[1:]), "complex"),
+    (lambda p, n: (state_space_right(p, n)[0], state_space_right(p, n)[1].ravel(),
+                   state_space_right(p, n)[2]), "B.reshape(-1, 1)"),
+    (lambda p, n: tuple(m.tolist() for m in state_space_right(p, n)), "numpy array"),
+    (lambda p, n: tuple(m.astype(str) for m in state_space_right(p, n)), "dtype"),
+    (lambda p, n: state_space_right(p, n)[:2], "tuple (A, B, C)"),
+    (lambda p, n: (state_space_right(p, n)[0] * np.nan, *state_space_right(p, n)[1:]), "not finite"),
+])
+def test_state_space_wrong_types_are_named(wrong, phrase):
+    fb = ex.check_state_space(wrong)
+    assert not fb.passed and phrase in fb.message
+
+
+def test_state_space_tiny_error_is_not_called_a_sign_error():
+    def rounded(params, n):
+        A, B, C = state_space_right(params, n)
+        return A * (1 + 1e-7), B, C
+    fb = ex.check_state_space(rounded)
+    assert not fb.passed and "sign" not in fb.message and "relative 1.0e-07" in fb.message
+    # the digits shown resolve the tolerance: the two numbers printed differ
+    got, expected = re.search(r"\] = (\S+), expected (\S+) ", fb.message).groups()
+    assert got != expected
+
+    def flipped(params, n):
+        A, B, C = state_space_right(params, n)
+        A[3, 2] = -A[3, 2]
+        return A, B, C
+    assert "wrong sign" in ex.check_state_space(flipped).message
+
+
+def test_sliding_poles_judge_the_damping():
+    """[-1, -0.05 +- 15.08j] is within 1e-3 of |p| but has damping 0.0033 (true 0.0030)."""
+    wn, zeta = 15.0804, 0.0029976
+    assert not ex.check_sliding_poles([-1, complex(-0.05, 15.08), complex(-0.05, -15.08)]).passed
+    for z in (0.0023, 0.0027, 0.0033, 0.0040):
+        pair = complex(-z * wn, wn * math.sqrt(1 - z * z))
+        fb = ex.check_sliding_poles([-1.0, pair, pair.conjugate()])
+        assert not fb.passed and "damping" in fb.message
+    pair = complex(-zeta * wn, wn * math.sqrt(1 - zeta * zeta))
+    assert ex.check_sliding_poles([-1.0, pair, pair.conjugate()]).passed
+
+
+@pytest.mark.parametrize("answer, phrase", [
+    (["-1", "-0.045+15.08j", "-0.045-15.08j"], "not text"),
+    ("-1, -0.045+15.08j", "not text"),
+    ([-1.0, -2.0, -3.0], "one real pole and a complex pair"),
+    ({"a": 1}, "three numbers"),
+])
+def test_sliding_poles_wrong_types(answer, phrase):
+    fb = ex.check_sliding_poles(answer)
+    assert not fb.passed and phrase in fb.message
+
+
+@pytest.mark.parametrize("wrong, phrase", [
+    (lambda s, sp, up, ue, uep, g, d: (s - sp) / (g * d) - up + (ue + uep), "1/2 of the trapezoid"),
+    (lambda s, sp, up, ue, uep, g, d: (s - sp) / (g * d) - up + 1.5 * uep - 0.5 * ue, "X_c has the wrong sign"),
+    (lambda s, sp, up, ue, uep, g, d: (s - sp) / (g * d) - ue + 0.5 * (ue + uep), "held torque"),
+    (lambda *a: average_right(*a) * (1 + 1e-7), "relative 1.0e-07"),
+    (lambda *a: str(average_right(*a)), "string"),
+    (lambda *a: np.array([average_right(*a)]), "(1,) values"),
+    (lambda *a: complex(average_right(*a)), "complex"),
+])
+def test_average_more_mistakes_are_named(wrong, phrase):
+    fb = ex.check_disturbance_average(wrong)
+    assert not fb.passed and phrase in fb.message
+
+
+def test_average_prints_the_digits_of_its_tolerance():
+    fb = ex.check_disturbance_average(lambda *a: average_right(*a) * (1 + 3e-8))
+    got = fb.message.split("you return ")[1].split(",")[0]
+    expected = fb.message.split("expected ")[1].split(" ")[0]
+    assert got != expected
+
+
+def sign_slip(history, order):
+    """nabla taken as the older minus the newer average."""
+    return sum((-1) ** i * sum((-1) ** j * comb(i, j) * history[j] for j in range(i + 1))
+               for i in range(order + 1))
+
+
+@pytest.mark.parametrize("wrong, phrase", [
+    (lambda h, n: extrapolation_newton(h[::-1], n), "oldest first"),
+    (sign_slip, "wrong sign"),
+    (lambda h, n: 2 * extrapolation_newton(h, n), "add up to 2"),
+    (lambda h, n: extrapolation_newton(h, n) + h[0] ** 2, "not a fixed weighted sum"),
+    (lambda h, n: str(extrapolation_newton(h, n)), "string"),
+])
+def test_extrapolation_mistakes_are_named(wrong, phrase):
+    fb = ex.check_extrapolation(wrong)
+    assert not fb.passed and phrase in fb.message
+    assert "oldest average" not in fb.message or phrase == "oldest first"
+
+
+def test_extrapolation_student_gets_a_copy_of_the_history():
+    def destructive(history, order):
+        value = extrapolation_newton(history, order)
+        history.clear()
+        return value
+    assert ex.check_extrapolation(destructive).passed
+
+
+def test_extrapolation_literal_backward_hint_is_right_about_the_slope():
+    fb = ex.check_extrapolation(extrapolation_literal)
+    assert "T - delta/2" in fb.message and "nabla^2 / delta^2 is exact" in fb.message
+
+
+@pytest.mark.parametrize("wrong, phrase", [
+    (lambda A, w, d, n: math.sqrt(0.5 * A**2 * (1 - np.sinc(w * d / 2) ** 2) + 0.5 * A**2
+                                  * np.sinc(w * d / 2) ** 2 * (2 * math.sin(w * d / 2)) ** (2 * n + 2)),
+     "np.sinc(x / 2)"),
+    (lambda A, w, d, n: law_right(A, w, d, n) ** 2, "mean square"),
+    (lambda A, w, d, n: math.sqrt(2) * law_right(A, w, d, n), "sqrt 2"),
+    (lambda A, w, d, n: law_right(A, w, d, n - 1 if n else -1), "one short"),
+    (lambda A, w, d, n: f"{law_right(A, w, d, n)}", "string"),
+])
+def test_error_law_mistakes_are_named(wrong, phrase):
+    fb = ex.check_error_law(wrong)
+    assert not fb.passed and phrase in fb.message
+
+
+def design_right(model, poles, c2):
+    return fl.design_surface(model, poles, c2).c
+
+
+@pytest.mark.parametrize("huge", [1e6, 1e308])
+def test_surface_design_huge_gradients_do_not_crash(huge):
+    fb = ex.check_surface_design(lambda m, p, c2: [huge, c2, huge, huge])
+    assert not fb.passed and fb.status == "Not yet right"
+    fb = ex.check_surface_design(lambda m, p, c2: [huge, c2, huge, -huge])
+    assert not fb.passed
+
+
+def test_surface_design_sign_error_on_the_right_hand_side_is_feedback():
+    """Solving for the mirrored poles: the library refuses them inside the student's code."""
+    fb = ex.check_surface_design(lambda m, p, c2: fl.design_surface(m, [-v for v in p], c2).c)
+    assert not fb.passed and "ControllerError" in fb.message and "line" in fb.message
+
+
+def test_surface_design_student_gets_copies():
+    def rewrites(model, poles, c2):
+        poles[:] = [-1.0, -2.0, -3.0]
+        return design_right(model, poles, c2)
+    assert not ex.check_surface_design(rewrites).passed
+
+    def negates_in_place(model, poles, c2):
+        c = design_right(model, poles, c2)
+        for i in range(len(poles)):
+            poles[i] = -poles[i]
+        model.A[3, 2] *= 4                           # vandalises its copy of the model too
+        return c
+    assert ex.check_surface_design(negates_in_place).passed
+    assert ex.check_surface_design(design_right).passed
+
+
+@pytest.mark.parametrize("answer, phrase", [
+    (lambda m, p, c2: [str(v) for v in design_right(m, p, c2)], "not text"),
+    (lambda m, p, c2: np.asarray(design_right(m, p, c2), dtype=complex) + 1j, "complex"),
+    (lambda m, p, c2: design_right(m, p, c2)[:3], "four finite gradients"),
+])
+def test_surface_design_wrong_types(answer, phrase):
+    fb = ex.check_surface_design(answer)
+    assert not fb.passed and phrase in fb.message
+
+
+def eso_right(p, g_delta):
+    """Trace 2 - l1 - l2 g delta = 2p and determinant 1 - l1 = p^2, solved here."""
+    return 1 - p * p, (1 - p) ** 2 / g_delta
+
+
+def test_eso_gains_right_and_nan_and_table():
+    assert ex.check_eso_gains(eso_right).passed
+    fb = ex.check_eso_gains(lambda p, gd: (float("nan"), float("nan")))
+    assert not fb.passed and "finite" in fb.message
+    table = {(p, gd): eso_right(p, gd) for p in (0.0, 0.5, 0.9) for gd in (0.075, 0.2)}
+    fb = ex.check_eso_gains(lambda p, gd: table[(p, gd)])
+    assert not fb.passed and "KeyError" in fb.message
+
+
+def test_eso_hint_does_not_give_the_answer_away():
+    fb = ex.check_eso_gains(lambda p, gd: (1 - p, (1 - p) / gd))
+    assert not fb.passed and "1 - l1" not in fb.message and "trace" in fb.message
+
+
+@pytest.mark.parametrize("answer, phrase", [
+    (lambda p, gd: "0.5, 1.0", "tuple of two numbers"),
+    (lambda p, gd: (str(eso_right(p, gd)[0]), eso_right(p, gd)[1]), "string"),
+    (lambda p, gd: eso_right(p, gd)[0], "tuple of two numbers"),
+    (lambda p, gd: (*eso_right(p, gd), 0.0), "tuple of two numbers"),
+])
+def test_eso_wrong_types(answer, phrase):
+    fb = ex.check_eso_gains(answer)
+    assert not fb.passed and phrase in fb.message
+
+
+@pytest.mark.parametrize("checker, args", [
+    (ex.check_characteristic_function, 2),
+    (ex.check_state_space, 2),
+    (ex.check_disturbance_average, 7),
+    (ex.check_extrapolation, 2),
+    (ex.check_error_law, 4),
+    (ex.check_surface_design, 3),
+    (ex.check_eso_gains, 2),
+])
+def test_no_answer_crashes_a_checker(checker, args):
+    """A hidden set of odd answers: each gives feedback, never an exception."""
+    odd = [lambda *a: None if len(a) > 99 else float("inf"), lambda *a: object(), lambda *a: [[1, 2]],
+           lambda *a: {"x": 1}, lambda *a: -1e308, lambda *a: (1, 2, 3), lambda *a: np.ones((2, 2)),
+           lambda *a: 1 / 0, lambda *a: True, lambda *a: b"0.5", lambda *a: np.float32("nan"),
+           lambda *a: a, lambda *a: sum(a[1:]) if isinstance(a[0], float) else a[0], 42, "f"]
+    for answer in odd:
+        fb = checker(answer)
+        assert isinstance(fb, ex.Feedback) and not fb.passed
+    with pytest.raises(AssertionError):               # the test itself can fail
+        assert checker(lambda *a: 0.0).passed
+
+
+def test_sliding_poles_odd_answers_never_crash():
+    for answer in (3.0, [], [[1, 2, 3]], [float("nan")] * 3, [1e308, 1e308j, -1e308j], object(),
+                   np.zeros((3, 3)), [None, None, None], True):
+        fb = ex.check_sliding_poles(answer)
+        assert isinstance(fb, ex.Feedback) and not fb.passed
