@@ -5,6 +5,7 @@ subjected to disturbances" (a Letter to the Editor; the course summarises it in
 notebooks/00_the_paper.ipynb). Each module is one box of the data flow:
 parameters -> modes -> models -> controllers -> simulator -> metrics -> plots / widgets.
 """
+from . import scoreboard
 from .animation import arm_animation_html, arm_positions
 from .audit import STEEL_DENSITY, audit_table1
 from .batch import (
@@ -105,7 +106,7 @@ __all__ = [
     "extrapolation_weights", "register_controller", "SlidingSurface", "switching",
     "DISTURBANCE_KINDS", "as_disturbance", "Constant", "constant_disturbance", "Disturbance",
     "DisturbanceError", "register_disturbance", "Sine", "sine_disturbance", "Step",
-    "step_disturbance", "simulate", "SimulationError", "SimulationResult", "compute_metrics",
+    "step_disturbance", "simulate", "SimulationError", "SimulationResult", "compute_metrics", "scoreboard",
     "get_scenario", "operating_points", "run_scenario", "Scenario", "scenario_names",
     "ScenarioError", "BATCH_METRICS", "SWEEP_METRICS", "BatchResult", "run_batch", "sweep",
     "SweepError", "SweepResult", "estimation_error_law", "DOB", "ESO", "UDE", "ESTIMATORS",

@@ -17,8 +17,15 @@ check_disturbance_average      4.2                     ``f(s, s_prev, u_prev, u_
                                                        delta)``, (13)
 check_extrapolation            4.3                     ``f(history, order)``, (14)
 check_error_law                5.2                     ``f(amplitude, omega, delta, order)``
+check_smcde_step               4.5                     a class: SMCDE's ``step`` (4), (6), (13)-(15)
 check_surface_design           6.1                     ``f(model, poles, c2) -> c``
+check_eso_gains                7.4                     ``f(p, g_delta) -> (l1, l2)``
 =============================  ======================  ===========================================
+
+Every checker runs the student's code with copies of what it hands over, within a time limit
+(TIME_LIMIT s for all calls together), a call budget (CALL_LIMIT) and an output cap
+(OUTPUT_LIMIT characters shown); an exception is reported with the student's line, and no
+answer makes a checker raise.
 """
 from __future__ import annotations
 
@@ -51,7 +58,7 @@ from .parameters import load_parameters
 
 __all__ = ["Feedback", "check_characteristic_function", "check_state_space",
            "check_sliding_poles", "check_disturbance_average", "check_extrapolation",
-           "check_error_law", "check_surface_design", "check_eso_gains"]
+           "check_error_law", "check_surface_design", "check_eso_gains", "check_smcde_step"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -1084,3 +1091,117 @@ def check_eso_gains(f) -> Feedback:
                                f"{d} N m ends at {d_hat:.10g}.", ex)
     return Feedback(True, "your gains place both error poles at p on ten cases (four of them drawn at "
                           "random), and the observer they make estimates a constant disturbance exactly.", ex)
+
+
+# --------------------------------------------------------------------------------------------
+# 4.5  SMCDE's step as a controller class
+# --------------------------------------------------------------------------------------------
+#: (k [N m], boundary, delta [s], taylor_order, torque limit [N m]) of the cases; a run of the
+#: Fig. 5 experiment each
+_STEP_CASES = ((0.45, 0.05, 1e-3, 1, None), (0.45, None, 1e-3, 0, None), (0.3, 0.1, 2e-3, 2, None),
+               (0.45, 0.05, 5e-4, 3, None), (0.45, 0.05, 1e-3, 1, 0.4))
+#: per sample, relative: the estimator's own recursion (u feeds the next average) amplifies
+#: rounding, by ~1e-9 over a few hundred samples at order 3; a wrong formula is off by % at once
+_STEP_RTOL = 1e-6
+_STEP_T = 0.4                      # [s] of each run: the initial move and the disturbance
+
+
+def _reference_run(k, boundary, delta, order, limit):
+    """The library's SMCDE on the Fig. 5 experiment for _STEP_T s (a SimulationResult), and what
+    it was built from."""
+    from .scenarios import get_scenario
+    from .simulator import simulate
+    sc = get_scenario("fig5", k=k, boundary=boundary, delta=delta, taylor_order=order, t_final=_STEP_T)
+    plant, _, x0, dist = sc.build()
+    cm = control_model(load_parameters("table1_calibrated"))
+    ref = SMCDE(cm, k=k, boundary=boundary, delta=delta, taylor_order=order)
+    return cm, plant, x0, dist, simulate(plant, ref, sc.t_final, x0, dist, substeps=1, torque_limit=limit)
+
+
+@_checker("4.5")
+def check_smcde_step(cls) -> Feedback:
+    """Exercise 4.5: a class ``cls(model, k, boundary, delta, taylor_order)`` whose ``step(x)``
+    is SMCDE's: the surface (4), u_eq (6), the average (13), the extrapolation (14), the
+    boundary layer and (15); with ``reset()``, ``applied(u)``, ``describe()``, ``delta``,
+    ``surface`` and the recorded ``s``, ``d_est``, ``d_avg`` that :func:`fl.simulate` reads.
+
+    The student's controller runs twice in ``fl.simulate`` (the second run is judged: reset()
+    must forget the first) on the Fig. 5 experiment (0.4 s: the
+    initial move and the disturbance) for five settings (signum and layer, orders 0 to 3,
+    three periods, a torque limit), beside the library's :class:`SMCDE`; at each sample the
+    recorded s, d_average, d_estimated and torque are compared to 1e-6 relative (closed loop,
+    where rounding does not accumulate), and the first sample and quantity where the two part
+    are named.
+    """
+    ex = "4.5"
+    if cls is None:
+        return _not_implemented(ex, "the class")
+    if not callable(cls):
+        return Feedback(False, f"give the class itself (MySMCDE, without brackets), not "
+                               f"{_a(type(cls).__name__)}.", ex)
+    for k, boundary, delta, order, limit in _STEP_CASES:
+        setting = (f"k = {k} N m, boundary = {boundary}, delta = {delta * 1e3:g} ms, taylor_order = "
+                   f"{order}" + ("" if limit is None else f", torque limit {limit} N m"))
+        cm, plant, x0, dist, ref = _reference_run(k, boundary, delta, order, limit)
+        ctl, err = _call(cls, (cm, k, boundary, delta, order))
+        if err:
+            return Feedback(False, f"creating your controller with {setting} raised {err}.", ex)
+        missing = [m for m in ("reset", "step", "applied", "describe") if not callable(getattr(ctl, m, None))]
+        missing += [m for m in ("delta", "surface") if not hasattr(ctl, m)]
+        if missing:
+            return Feedback(False, f"your controller lacks {', '.join(missing)}, which fl.simulate "
+                                   "uses (see fl.controllers.DigitalController).", ex)
+        probe, err = _call(_first_step, (ctl, tuple(float(v) for v in ref.x_k[0, :4])))
+        if err:
+            return Feedback(False, f"with {setting}, reset() or step raised {err} at the first sample.", ex)
+        if probe is None:
+            return _not_implemented(ex, "your step")
+        problem = _type_problem(probe, "the torque in N m")
+        if problem:
+            return Feedback(False, f"with {setting}, at the first sample step: {problem}.", ex)
+        run, err = _call(_run_twice, (plant, ctl, x0, dist, limit))
+        if err:
+            return Feedback(False, f"with {setting}, fl.simulate with your controller stopped: {err}.", ex)
+        for m in range(len(ref.t_k)):
+            t = f"sample m = {m} (t = {m * delta:.4g} s)"
+            for name, mine, lib in (("s", run.s_k, ref.s_k), ("d_avg", run.d_avg_k, ref.d_avg_k),
+                                    ("d_est", run.d_est_k, ref.d_est_k), ("u", run.u_k, ref.u_k)):
+                a, b = float(mine[m]), float(lib[m])
+                if math.isnan(a) and math.isnan(b):
+                    continue
+                if math.isnan(a) != math.isnan(b) or not _close(a, b, _STEP_RTOL, 1e-10):
+                    return Feedback(False, f"with {setting}, your controller and the library's part at "
+                                           f"{t}: {name} = {_fmt(a, _STEP_RTOL)}, expected "
+                                           f"{_fmt(b, _STEP_RTOL)} (everything before agrees).{_STEP_HINTS[name]}",
+                                    ex)
+    return Feedback(True, f"your controller runs in fl.simulate like the library's SMCDE, sample by "
+                          f"sample, on {len(_STEP_CASES)} settings (signum and boundary layer, orders 0 "
+                          "to 3, three periods, a torque limit).", ex)
+
+
+def _first_step(ctl, x):
+    ctl.reset()
+    return ctl.step(x)
+
+
+def _run_twice(plant, ctl, x0, dist, limit):
+    """Two runs of fl.simulate with one controller object: the second is judged (reset() must
+    forget the first)."""
+    from .simulator import simulate
+    simulate(plant, ctl, _STEP_T, x0, dist, substeps=1, torque_limit=limit)
+    return simulate(plant, ctl, _STEP_T, x0, dist, substeps=1, torque_limit=limit)
+
+
+_STEP_HINTS = {
+    "s": " s = c . x with the four gradients of the surface (4), on the state step receives.",
+    "d_avg": (" (13): (s - s_prev) / (g delta) - u_prev + (u_eq + u_eq_prev) / 2, with the "
+              "previous sample's s, u_eq and the torque u_prev applied over the last period "
+              "(stored before you overwrite them; under a torque limit applied(u) gives it); "
+              "NaN at the first sample, where there is no average yet."),
+    "d_est": (" (14): the weights of fl.extrapolation_weights on the averages, newest first; d_est "
+              "is 0 at the first sample, and while fewer than order + 1 averages exist use the "
+              "order the history allows."),
+    "u": (" (15): u = u_eq - k switch(s) - d_est, u_eq = K . x with K = "
+          "surface.equivalent_control_gains(model) (6), switch = sat(s / boundary) for a layer "
+          "and sgn(s) for boundary None (fl.controllers.switching)."),
+}

@@ -577,3 +577,102 @@ def test_sliding_poles_odd_answers_never_crash():
                    np.zeros((3, 3)), [None, None, None], True):
         fb = ex.check_sliding_poles(answer)
         assert isinstance(fb, ex.Feedback) and not fb.passed
+
+
+# ------------------------------------------------------------------ 4.5 SMCDE's step
+class StepWrittenOut:
+    """SMCDE's step from the paper's equations: (4), (6), (13), (14), the layer and (15)."""
+
+    def __init__(self, model, k=0.45, boundary=0.05, delta=1e-3, taylor_order=1, c=0.8931):
+        self.surface = fl.SlidingSurface(c)
+        self.c = np.array(self.surface.c)
+        self.K = self.surface.equivalent_control_gains(model)
+        self.g = self.surface.input_gain(model)
+        self.k, self.boundary, self.delta, self.order = k, boundary, delta, taylor_order
+        self.reset()
+
+    def reset(self):
+        self.s = self.u_eq = self.u = self.d_est = 0.0
+        self.d_avg = math.nan
+        self.history = []
+        self.first = True
+
+    def average(self, s, u_eq):
+        return (s - self.s) / (self.g * self.delta) - self.u + 0.5 * (u_eq + self.u_eq)
+
+    def step(self, x):
+        s, u_eq = float(self.c @ x), float(self.K @ x)
+        if not self.first:
+            self.d_avg = self.average(s, u_eq)
+            self.history = ([self.d_avg] + self.history)[:self.order + 1]
+            self.d_est = extrapolation_newton(self.history, len(self.history) - 1)
+        sw = math.copysign(1.0, s) if self.boundary is None else min(max(s / self.boundary, -1.0), 1.0)
+        self.s, self.u_eq, self.first = s, u_eq, False
+        self.u = u_eq - self.k * sw - self.d_est
+        return self.u
+
+    def applied(self, u):
+        self.u = u
+
+    def describe(self):
+        return "SMCDE written out"
+
+
+def test_smcde_step_right():
+    assert ex.check_smcde_step(StepWrittenOut).passed
+
+
+class NoHalf(StepWrittenOut):
+    def average(self, s, u_eq):
+        return (s - self.s) / (self.g * self.delta) - self.u + u_eq
+
+
+class NoApplied(StepWrittenOut):
+    def applied(self, u):
+        pass
+
+
+class FullOrderFromTheStart(StepWrittenOut):
+    def step(self, x):
+        self.history = (self.history + [0.0] * 4)[:self.order + 1] if not self.first else []
+        return super().step(x)
+
+
+class LayerForSignum(StepWrittenOut):
+    """boundary None read as 'use the paper's layer'."""
+
+    def __init__(self, model, k=0.45, boundary=0.05, delta=1e-3, taylor_order=1):
+        super().__init__(model, k, boundary if boundary is not None else 0.05, delta, taylor_order)
+
+
+class OldNotReset(StepWrittenOut):
+    def reset(self):
+        if not hasattr(self, "first"):
+            super().reset()
+
+
+@pytest.mark.parametrize("wrong, phrase", [
+    (NoHalf, "d_avg"), (NoApplied, "torque limit"), (FullOrderFromTheStart, "d_est"),
+])
+def test_smcde_step_names_the_sample_and_quantity(wrong, phrase):
+    fb = ex.check_smcde_step(wrong)
+    assert not fb.passed and "sample m = " in fb.message and phrase in fb.message
+
+
+def test_smcde_step_reset_and_odd_classes():
+    assert not ex.check_smcde_step(OldNotReset).passed          # the closed-loop run catches it
+    assert ex.check_smcde_step(None).status == "Not yet implemented"
+
+    class Stub(StepWrittenOut):
+        def step(self, x):
+            return None
+    assert ex.check_smcde_step(Stub).status == "Not yet implemented"
+
+    class Raises(StepWrittenOut):
+        def step(self, x):
+            return 1 / 0
+    fb = ex.check_smcde_step(Raises)
+    assert "ZeroDivisionError" in fb.message and "return 1 / 0" in fb.message
+    assert "lacks" in ex.check_smcde_step(lambda *a: object()).message
+    fb = ex.check_smcde_step(LayerForSignum)
+    assert not fb.passed and "boundary = None" in fb.message and "sgn(s)" in fb.message
