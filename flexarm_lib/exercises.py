@@ -354,10 +354,11 @@ _CHAR_MISTAKES = (
      "the hub term has the wrong sign: a heavier hub must lower every root, towards the "
      "clamped-free roots of 1 + cos(lambda) cosh(lambda) = 0."),
     (lambda lam, r: _beam(lam) - r * lam**2 * (1 + math.cos(lam) * math.cosh(lam)),
-     "the hub term has lambda^2 where the equation has lambda^3: m = r lambda^3 / 2 comes from "
+     "the hub term has lambda^2 where the equation has lambda^3: mu = r lambda^3 / 2 comes from "
      "omega^2 = beta^4 EI / (rho A) in the hub condition."),
     (lambda lam, r: _beam(lam) - r * lam**3 * math.cos(lam) * math.cosh(lam),
-     "the '1 +' of the hub term is missing: (s - S)(s + S) + (c + C)^2 = 2 (1 + c C)."),
+     "the '1 +' of the hub term is missing: (sin - sinh)(sin + sinh) + (cos + cosh)^2 = "
+     "2 (1 + cos(lambda) cosh(lambda))."),
     (lambda lam, r: _beam(lam),
      "your function does not depend on r: that is the pinned-free beam, with no hub."),
     (lambda lam, r: math.cos(lam) * math.sinh(lam) + math.sin(lam) * math.cosh(lam)

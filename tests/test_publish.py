@@ -104,7 +104,7 @@ def test_landing_page_reaches_every_notebook(built, page):
     page.wait_for_url("**/book/index.html")
     page.wait_for_load_state("load")
     text = page.inner_text("main")
-    for phrase in ("The notebooks", "verdict scoreboard", "60 min", "contradicted"):
+    for phrase in ("The notebooks", "verdict scoreboard", "85 min", "contradicted"):
         assert phrase in text
     hrefs = page.evaluate("() => [...document.querySelectorAll('nav a, main a')].map(a => a.href)")
     reached = {stem for stem in NOTEBOOKS if any(f"notebooks/{stem}.html" in h for h in hrefs)}
