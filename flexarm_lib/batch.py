@@ -353,12 +353,16 @@ def _run_group(cases, built, bar, done):
     nw = na_ + 2
     rows = None
     Q = np.empty((nc, 4, nw, nw))
+    gramians: dict = {}
     for i, ((_, ctl, x0, dist), d) in enumerate(zip(built, dd)):
         M = augmented(plant.A, plant.B, dist)
         Phi[i], Gam[i] = zoh(M, B_aug, d)
         Mw, rows = held_system(plant.A, plant.B, np.asarray(ctl.surface.c, dtype=float), C_vib,
                                C_tip, dist.generator(), dist.output())
-        Q[i] = period_gramians(Mw, rows, d)
+        key = (d, tuple(ctl.surface.c), dist.generator().tobytes(), dist.output().tobytes())
+        if key not in gramians:                      # cases that differ only in the law share it
+            gramians[key] = period_gramians(Mw, rows, d)
+        Q[i] = gramians[key]
         X[i, :n], X[i, n:] = x0, dist.state(0.0)
         seen = set()
         for k, tau, col in dist.step_events(d, int(counts[i])):

@@ -250,6 +250,9 @@ class WindowAccumulator:
                  max_frequency):
         nc = len(delta)
         self.rows, self.Q, self.corrections = rows, Q, corrections
+        # Q as one (cases, nw, 4 nw) block [Q_0 | Q_1 | Q_2 | Q_3], for one product per chunk
+        self.Qcat = None if Q is None else np.ascontiguousarray(
+            Q.transpose(0, 2, 1, 3).reshape(Q.shape[0], Q.shape[2], -1))
         self.k_start, self.k_stop = np.asarray(k_start), np.asarray(k_stop)
         self.delta = np.asarray(delta, dtype=float)
         self.length, self.band = float(length), float(band)
@@ -287,17 +290,20 @@ class WindowAccumulator:
             for i in range(4):
                 sums[f"sq{i}"][:na] += msum(y[:, :, i] ** 2)
             if self.Q is not None:
-                wc = bw.transpose(1, 0, 2)                     # (na, L, nw)
+                # the four quadratic forms w' Q_r w at once: one batched product per chunk
+                wc = np.ascontiguousarray(bw.transpose(1, 0, 2))          # (na, L, nw)
+                nw = wc.shape[2]
+                wQ = np.matmul(wc, self.Qcat[:na]).reshape(na, L, 4, nw)
+                quad = np.einsum("clrj,clj->lcr", wQ, wc, optimize=True)  # (L, na, 4)
+                for r in range(L):
+                    hitc = self.corrections.get(k0 + r)
+                    if hitc is not None:
+                        cases, a, q = hitc
+                        sel = cases < na
+                        c_, a_, q_ = cases[sel], a[sel], q[sel]
+                        quad[r, c_] += 2.0 * np.einsum("crj,cj->cr", a_, bw[r, c_]) + q_
                 for i in range(4):
-                    quad = np.sum(np.matmul(wc, self.Q[:na, i]) * wc, axis=2).T   # (L, na)
-                    for r in range(L):
-                        hitc = self.corrections.get(k0 + r)
-                        if hitc is not None:
-                            cases, a, q = hitc
-                            sel = cases < na
-                            c_, a_, q_ = cases[sel], a[sel], q[sel]
-                            quad[r, c_] += 2.0 * np.sum(a_[:, i] * bw[r, c_], axis=1) + q_[:, i]
-                    sums[f"int{i}"][:na] += msum(quad)
+                    sums[f"int{i}"][:na] += msum(quad[:, :, i])
             sums["u2"][:na] += msum(bu * bu)
             # total variation of u inside the window, continuing from the previous chunk
             prev = np.vstack([self.u_last[None, :na], bu[:-1]])
