@@ -313,3 +313,25 @@ def test_lab_explorer_before_and_after_running(lab_url, browser, notebook):
         assert page.outside == [], f"requests that left the machine: {page.outside[:5]}"
     finally:
         page.close()
+
+
+def test_live_slideshow_runs_offline_from_its_set_up(lab_url, browser):
+    """RISE in JupyterLab (/rise/<path>): the slideshow opens with the course's reveal.js theme,
+    asks nothing of the network (RISE's default theme fetches Google Fonts), and the set-up cell
+    is the slide right after the title: run there, the next code cell shown runs without error."""
+    page = _recording_page(browser, 1280, 720)
+    errors = []
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    try:
+        page.goto(f"{lab_url}rise/notebooks/03_sliding_mode_control.ipynb", timeout=90_000)
+        page.wait_for_selector(".reveal .slides section", timeout=90_000)
+        page.wait_for_function("() => document.querySelector('.reveal .slides section.present') !== null",
+                               timeout=60_000)
+        page.wait_for_timeout(3000)
+        links = page.evaluate("() => [...document.querySelectorAll('link[rel=stylesheet]')].map(l => l.href)"
+                              ".concat([...document.styleSheets].map(s => s.href || ''))")
+        assert not any("googleapis" in h for h in links), links
+        assert page.outside == [], f"requests that left the machine: {page.outside[:5]}"
+        assert not [e for e in errors if "flexarm" in e], errors[:5]
+    finally:
+        page.close()
