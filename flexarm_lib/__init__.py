@@ -45,7 +45,7 @@ from .disturbances import (
 )
 from .errorlaw import estimation_error_law
 from .estimators import DOB, ESO, ESTIMATORS, UDE, prediction_filter
-from .exceptions import FlexarmError, SizeError
+from .exceptions import FlexarmError, MissingAttributeError, SizeError, UnknownNameError, UnknownSettingError
 from .loop import LoopError, dominant_eigenvalue, loop_eigenvalues, loop_matrix
 from .metrics import compute_metrics
 from .models import (
@@ -95,7 +95,8 @@ from .sensors import (
 from .simulator import SimulationError, SimulationResult, simulate
 
 __all__ = [
-    "FlexarmError", "SizeError", "ArmParameters", "available_parameter_sets",
+    "FlexarmError", "SizeError", "UnknownNameError", "UnknownSettingError",
+    "MissingAttributeError", "ArmParameters", "available_parameter_sets",
     "load_controller_settings", "load_parameters", "ParameterError", "calibrate_hub_inertia",
     "characteristic_function", "characteristic_roots", "clamped_free_roots", "fem_frequencies",
     "frequencies_vs_hub_inertia", "hub_beam_modes", "ModeSet", "pinned_free_roots",

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -51,9 +52,10 @@ def _calibrate(args) -> int:
                 and out.name != f"{stem}_calibrated.json":
             raise CommandError(f"--out {args.out} would overwrite the shipped parameter set "
                                f"{out.name}; add --force if that is what you want")
-    with open(out, "w") as fh:
-        json.dump(raw, fh, indent=2)
-        fh.write("\n")
+    with _writing(out):
+        with open(out, "w") as fh:
+            json.dump(raw, fh, indent=2)
+            fh.write("\n")
     print(f"wrote {out}: hub_inertia = {cal.hub_inertia:.6e} kg m^2")
     if args.out is None and not args.force:
         print(f"(the shipped {parameters.DATA_DIR.name}/{out.name} is unchanged; "
@@ -61,8 +63,18 @@ def _calibrate(args) -> int:
     return 0
 
 
-class CommandError(Exception):
+class CommandError(FlexarmError):
     """A command-line problem, reported in one line with exit code 2."""
+
+
+@contextlib.contextmanager
+def _writing(path):
+    """Turn a failure to write ``path`` (permissions, a full disk) into a one-line CommandError."""
+    try:
+        yield
+    except OSError as exc:
+        where = exc.filename or path
+        raise CommandError(f"cannot write {where}: {exc.strerror or exc}") from None
 
 
 def _output_path(text: str, kind: str) -> Path:
@@ -80,8 +92,19 @@ def _output_path(text: str, kind: str) -> Path:
     return path
 
 
+def _inside(path: Path, folder: Path) -> bool:
+    """True if ``path`` is ``folder`` or lies under it (both resolved)."""
+    path, folder = path.resolve(), folder.resolve()
+    return path == folder or folder in path.parents
+
+
 def _reproduce(args) -> int:
+    """Figures and metrics of every scenario, written into a hidden sibling folder first and
+    moved into ``--out`` only when all are done: an interrupted run (Ctrl-C, an error) leaves
+    the previous outputs as they were and no partial set."""
     import csv
+    import shutil
+    import tempfile
 
     import matplotlib
     matplotlib.use("Agg")
@@ -91,27 +114,43 @@ def _reproduce(args) -> int:
     from .scenarios import get_scenario, run_scenario, scenario_names
 
     out = _output_path(args.out, kind="folder")
-    out.mkdir(parents=True, exist_ok=True)
+    if _inside(out, parameters.DATA_DIR) and not args.force:
+        raise CommandError(f"--out {args.out} is inside the shipped data folder "
+                           f"{parameters.DATA_DIR}; choose another folder, or add --force")
+    with _writing(out):
+        out.mkdir(parents=True, exist_ok=True)
     if not os.access(out, os.W_OK):
         raise CommandError(f"--out {args.out}: the folder is not writable")
-    rows = []
-    for name in scenario_names():
-        sc = get_scenario(name)
-        result = run_scenario(name)
-        panels = ("tip", "u", "d_est", "error") if result.d_est_k.any() else ("tip", "u")
-        fig, _ = plot_run(result, panels=panels, title=f"{sc.title}\n{result.controller}")
-        fig.savefig(out / f"{name}.png", dpi=110)
-        plt.close(fig)
-        m = result.metrics(window=sc.window)
-        rows.append({"scenario": name, "controller": sc.controller,
-                     "disturbance": result.disturbance, "window_s": f"{sc.window[0]}-{sc.window[1]}",
-                     **{k: f"{v:.6g}" for k, v in m.items()}})
-        print(f"{name}: vibration RMS {m['vibration_rms'] * 1e3:.3f} mm, estimation error RMS "
-              f"{m['est_error_rms']:.4f} N m -> {out / (name + '.png')}")
-    with open(out / "metrics.csv", "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    names = scenario_names()
+    with _writing(out):
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out))
+    try:
+        rows = []
+        for name in names:
+            sc = get_scenario(name)
+            result = run_scenario(name)
+            panels = ("tip", "u", "d_est", "error") if result.d_est_k.any() else ("tip", "u")
+            fig, _ = plot_run(result, panels=panels, title=f"{sc.title}\n{result.controller}")
+            with _writing(tmp / f"{name}.png"):
+                fig.savefig(tmp / f"{name}.png", dpi=110)
+            plt.close(fig)
+            m = result.metrics(window=sc.window)
+            rows.append({"scenario": name, "controller": sc.controller,
+                         "disturbance": result.disturbance,
+                         "window_s": f"{sc.window[0]}-{sc.window[1]}",
+                         **{k: f"{v:.6g}" for k, v in m.items()}})
+            print(f"{name}: vibration RMS {m['vibration_rms'] * 1e3:.3f} mm, estimation error RMS "
+                  f"{m['est_error_rms']:.4f} N m -> {out / (name + '.png')}")
+        with _writing(tmp / "metrics.csv"), open(tmp / "metrics.csv", "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+        # everything is complete: move it into place (each os.replace is atomic)
+        with _writing(out):
+            for f in [*(f"{n}.png" for n in names), "metrics.csv"]:
+                os.replace(tmp / f, out / f)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
     print(f"metrics table -> {out / 'metrics.csv'}")
     return 0
 
@@ -137,16 +176,19 @@ def _run(args) -> int:
     if args.controller:
         settings["controller"] = args.controller
     if args.disturbance:
-        settings["disturbance"] = json.loads(args.disturbance)
-    try:
-        sc = get_scenario(args.scenario, **settings)
-    except KeyError as exc:
-        raise CommandError(str(exc).strip('"')) from None
-    except TypeError as exc:
-        raise CommandError(str(exc)) from None
+        try:
+            settings["disturbance"] = json.loads(args.disturbance)
+        except json.JSONDecodeError as exc:
+            raise CommandError(f"--disturbance is not JSON: {exc}") from None
+    sc = get_scenario(args.scenario, **settings)
     result = run_scenario(args.scenario, **settings)
     window = sc.window if sc.window[0] < sc.t_final else (0.0, sc.t_final)
-    m = result.metrics(window=window)
+    try:
+        m = result.metrics(window=window)
+    except FlexarmError as exc:
+        raise CommandError(f"{exc}: with delta = {sc.delta:g} s and t_final = {sc.t_final:g} s the "
+                           f"run holds {len(result.t_k)} sample(s); use a smaller delta or a "
+                           f"longer t_final (--set t_final=...)") from None
     print(f"{args.scenario} | {result.controller} | d = {result.disturbance} | "
           f"metrics over {window[0]:g}-{min(window[1], sc.t_final):g} s")
     for key in ("vibration_rms", "tip_rms", "est_error_rms", "u_rms", "chattering"):
@@ -164,8 +206,8 @@ def _import_plugins(argv) -> None:
         if name:
             try:
                 importlib.import_module(name)
-            except ImportError as exc:
-                raise CommandError(f"--import {name}: {exc}") from None
+            except Exception as exc:  # the plugin is the user's code: it may raise anything
+                raise CommandError(f"--import {name}: {type(exc).__name__}: {exc}") from None
 
 
 def main(argv=None) -> int:
@@ -191,6 +233,8 @@ def main(argv=None) -> int:
     cal.set_defaults(func=_calibrate)
     rep = sub.add_parser("reproduce", help="figures (PNG) and a metrics table (CSV) of Figs 3-6")
     rep.add_argument("--out", default="out/reproduce", help="output folder (created)")
+    rep.add_argument("--force", action="store_true",
+                     help="allow an --out inside the shipped data folder")
     rep.set_defaults(func=_reproduce)
     run = sub.add_parser("run", help="one scenario with any setting changed; prints its metrics")
     run.add_argument("scenario", help="fig3, fig4, fig5 or fig6")
@@ -207,16 +251,12 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except json.JSONDecodeError as exc:
-        print(f"error: --disturbance is not JSON: {exc}", file=sys.stderr)
-        return 2
-    except (FlexarmError, CommandError) as exc:
+    except FlexarmError as exc:          # every refusal of the library and of the command line
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except OSError as exc:
-        where = f" {exc.filename}" if exc.filename else ""
-        print(f"error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
-        return 2
+    except KeyboardInterrupt:
+        print(f"error: interrupted; {args.command} left no partial output", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -8,7 +8,8 @@ import os
 
 from .exceptions import FlexarmError, SizeError
 
-__all__ = ["DEFAULT_MEMORY_LIMIT", "finite_number", "integer", "memory_limit",
+__all__ = ["DEFAULT_MEMORY_LIMIT", "finite_number", "integer", "memory_limit", "real_array",
+           "choice", "instance",
            "check_memory"]
 
 #: default memory budget of one run or sweep [bytes]; FLEXARM_MEMORY_LIMIT_GB overrides it
@@ -71,3 +72,53 @@ def check_memory(needed: float, what: str, knobs: str) -> None:
             f"{what} would need about {needed / 1e9:.2g} GB, more than the {limit / 1e9:.3g} GB "
             f"allowed: {knobs}. (Raise the limit with the environment variable "
             f"FLEXARM_MEMORY_LIMIT_GB if this machine has the memory.)")
+
+
+def real_array(name: str, value, error: type[Exception] = FlexarmError, *, positive: bool = False,
+               nonnegative: bool = False, unit: str = "", ndim: int | None = None,
+               nonempty: bool = False):
+    """``value`` as a float ndarray of finite real numbers, or ``error`` naming the parameter.
+
+    Strings, booleans, None, ragged nesting and non-numbers are refused (numpy would turn
+    ``"a"`` into a ValueError from deep inside and ``None`` into NaN); ``ndim`` limits the
+    dimensions (a scalar counts as 0-d, and ndim=1 accepts it as a 1-element axis).
+    """
+    import numpy as np
+    u = f" {unit}" if unit else ""
+    bad = value is None or isinstance(value, (str, bytes, bool, dict, set, np.bool_))
+    if not bad:
+        try:
+            arr = np.asarray(value)
+        except (TypeError, ValueError):
+            bad = True
+        else:
+            bad = arr.dtype.kind not in "iuf"
+    if bad:
+        raise error(f"'{name}' must be a real number or an array of them{u}, got {value!r}")
+    arr = arr.astype(float)
+    if ndim is not None and arr.ndim > ndim:
+        raise error(f"'{name}' must have at most {ndim} dimension(s), got shape {arr.shape}")
+    if nonempty and arr.size == 0:
+        raise error(f"'{name}' needs at least one value")
+    if not np.all(np.isfinite(arr)):
+        raise error(f"'{name}' must be finite{u}, got {value!r}")
+    if positive and np.any(arr <= 0):
+        raise error(f"'{name}' must be > 0{u}, got {value!r}")
+    if nonnegative and np.any(arr < 0):
+        raise error(f"'{name}' must be >= 0{u}, got {value!r}")
+    return arr
+
+
+def choice(name: str, value, options, error: type[Exception] = FlexarmError):
+    """``value`` if it is one of ``options`` (compared as strings), else ``error`` listing them."""
+    opts = list(options)
+    if not isinstance(value, str) or value not in opts:
+        raise error(f"'{name}' must be one of {', '.join(map(repr, opts))}, got {value!r}")
+    return value
+
+
+def instance(name: str, value, cls: type, error: type[Exception] = FlexarmError, hint: str = ""):
+    """``value`` if it is a ``cls``, else ``error`` saying what was expected."""
+    if not isinstance(value, cls):
+        raise error(f"'{name}' must be {hint or 'a ' + cls.__name__}, got {value!r}")
+    return value

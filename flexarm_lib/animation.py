@@ -12,6 +12,8 @@ import uuid
 
 import numpy as np
 
+from ._checks import finite_number
+from .exceptions import FlexarmError
 from .models import ArmModel
 
 __all__ = ["arm_positions", "arm_animation_html"]
@@ -65,8 +67,12 @@ def arm_animation_html(results: dict, plant: ArmModel, t_max: float | None = Non
     exaggerate : float
         Magnification of the elastic deflection.
     """
-    if not results:
-        raise ValueError("results must hold at least one run")
+    if not isinstance(results, dict) or not results:
+        raise FlexarmError(f"results must be a dict label -> SimulationResult holding at least one "
+                           f"run, got {results!r}")
+    fps = finite_number("fps", fps, FlexarmError, lo=1.0, hi=100.0, unit="frames/s")
+    if t_max is not None:
+        t_max = finite_number("t_max", t_max, FlexarmError, positive=True, unit="s")
     t_end = min(r.t_final for r in results.values()) if t_max is None else float(t_max)
     times = np.arange(0.0, t_end + 1e-12, 1.0 / fps)
     data = []

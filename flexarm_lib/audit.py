@@ -3,8 +3,9 @@ from __future__ import annotations
 
 import dataclasses
 
+from ._checks import finite_number
 from .modes import calibrate_hub_inertia, hub_beam_modes
-from .parameters import ArmParameters
+from .parameters import ArmParameters, ParameterError
 
 __all__ = ["STEEL_DENSITY", "audit_table1"]
 
@@ -32,6 +33,7 @@ def audit_table1(params: ArmParameters, density: float = STEEL_DENSITY) -> dict[
         listed omega1 (printed geometry and mass); and omega1 [rad/s] of two alternative
         readings: the strip's own mass per length, and the implied thickness with the listed mass.
     """
+    density = finite_number("density", density, ParameterError, positive=True, unit="kg/m^3")
     w_hb = hub_beam_modes(params, 1).omega[0]
     rhoA_strip = density * params.thickness * params.width
     implied_thickness = params.mass_per_length / (density * params.width)

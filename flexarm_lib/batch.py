@@ -36,7 +36,7 @@ import scipy.linalg
 from ._checks import check_memory, finite_number
 from .controllers import DigitalController
 from .disturbances import Constant, Sine, Step, disturbance_from_spec, period_integrals
-from .exceptions import FlexarmError
+from .exceptions import FlexarmError, MissingAttributeError, UnknownNameError
 from .metrics import estimate_overshoot
 from .progress import Progress
 from .scenarios import Scenario, get_scenario
@@ -61,6 +61,14 @@ _CHUNK = 128
 
 class SweepError(FlexarmError):
     """Bad batch or sweep input."""
+
+
+class BatchKeyError(SweepError, UnknownNameError):
+    """A metric, axis or grid value a batch result does not have (also a ``KeyError``)."""
+
+
+class BatchAttributeError(SweepError, MissingAttributeError):
+    """An attribute, axis or setting a batch result does not have (also an ``AttributeError``)."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -102,7 +110,7 @@ class BatchResult:
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name not in self.metrics:
-            raise KeyError(f"unknown metric {name!r}; available: {', '.join(self.metrics)}")
+            raise BatchKeyError(f"unknown metric {name!r}; available: {', '.join(self.metrics)}")
         return self.metrics[name]
 
     def __getattr__(self, name: str):
@@ -112,7 +120,7 @@ class BatchResult:
         settings = self.__dict__.get("settings", {})
         if name in settings:
             return settings[name]
-        raise AttributeError(f"BatchResult has no attribute, axis or setting {name!r}; axes: "
+        raise BatchAttributeError(f"BatchResult has no attribute, axis or setting {name!r}; axes: "
                              f"{', '.join(axes)}")
 
     @property
@@ -132,7 +140,7 @@ class BatchResult:
             index.append(_position(name, vals, values[name]))
         unknown = set(values) - set(self.axes)
         if unknown:
-            raise KeyError(f"unknown axis {sorted(unknown)}; axes: {', '.join(self.axes)}")
+            raise BatchKeyError(f"unknown axis {sorted(unknown)}; axes: {', '.join(self.axes)}")
         idx = tuple(index)
         return BatchResult(axes=axes, metrics={k: v[idx] for k, v in self.metrics.items()},
                            diverged=self.diverged[idx], scenario=self.scenario,
@@ -168,7 +176,7 @@ def _position(name, values, value):
         if isinstance(v, numbers.Real) and isinstance(value, numbers.Real) and \
                 not isinstance(v, bool) and math.isclose(float(v), float(value), rel_tol=1e-9, abs_tol=0.0):
             return i
-    raise KeyError(f"{name} = {value!r} is not on the grid; values: {list(values)}")
+    raise BatchKeyError(f"{name} = {value!r} is not on the grid; values: {list(values)}")
 
 
 # --------------------------------------------------------------------------------------------

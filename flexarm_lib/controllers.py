@@ -60,8 +60,16 @@ class SlidingSurface:
     c: tuple
 
     def __init__(self, c):
-        arr = np.broadcast_to(np.asarray(c, dtype=float), (4,)) if np.ndim(c) == 0 \
-            else np.asarray(c, dtype=float)
+        if isinstance(c, (str, bytes, dict, set)) or c is None or isinstance(c, bool) or \
+                (isinstance(c, (list, tuple)) and any(isinstance(v, (bool, str)) for v in c)):
+            raise ControllerError(f"c must be one number or four numbers (the gradients c_i), "
+                                  f"got {c!r}")
+        try:
+            arr = np.broadcast_to(np.asarray(c, dtype=float), (4,)) if np.ndim(c) == 0 \
+                else np.asarray(c, dtype=float)
+        except (TypeError, ValueError):
+            raise ControllerError(f"c must be one number or four numbers (the gradients c_i), "
+                                  f"got {c!r}") from None
         if arr.shape != (4,):
             raise ControllerError(f"c must be one number or four numbers, got shape {arr.shape}")
         if not np.all(np.isfinite(arr)):
@@ -298,7 +306,7 @@ class SMC:
         self.surface = c if isinstance(c, SlidingSurface) else SlidingSurface(c)
         self.k = _finite("k", k, nonnegative=True)
         self.boundary = None if boundary is None else _finite("boundary", boundary, positive=True)
-        self.delta = _finite("delta", delta, positive=True)
+        self.delta = finite_number("delta", delta, ControllerError, positive=True, hi=1.0, unit="s")
         self.g = float(self.surface.input_gain(model))
         self._c = self.surface.c
         self._K = tuple(float(v) for v in self.surface.equivalent_control_gains(model))
@@ -416,7 +424,7 @@ def extrapolation_weights(order: int, derivatives: str = "polynomial") -> np.nda
       The same as "polynomial" for orders 0 and 1; for order >= 2 it is only first-order
       accurate, because nabla^i estimates the derivative at T - i delta / 2, not at T.
     """
-    if order not in (0, 1, 2, 3):
+    if isinstance(order, bool) or order not in (0, 1, 2, 3):
         raise ControllerError(f"taylor_order must be 0, 1, 2 or 3, got {order!r}")
     if derivatives not in ("polynomial", "backward"):
         raise ControllerError(f"derivatives must be 'polynomial' or 'backward', got {derivatives!r}")
@@ -594,7 +602,14 @@ def design_surface(model: ArmModel, poles, c2: float = 0.8931) -> SlidingSurface
     ControllerError
         For poles that are not three, not conjugate-closed, not stable, or that need g <= 0.
     """
-    p = np.asarray(poles, dtype=complex).reshape(-1)
+    bad = ControllerError(f"poles must be three numbers [1/s] (complex ones in conjugate pairs), "
+                          f"got {poles!r}")
+    if isinstance(poles, (str, bytes, bool, dict)) or poles is None:
+        raise bad
+    try:
+        p = np.asarray(poles, dtype=complex).reshape(-1)
+    except (TypeError, ValueError):
+        raise bad from None
     if p.size != 3:
         raise ControllerError(f"poles must be three numbers (the sliding dynamics are third order), got {p.size}")
     if not np.all(np.isfinite(p)) or np.any(p.real >= 0):

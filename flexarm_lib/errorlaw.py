@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import finite_number
+from ._checks import check_memory, finite_number, real_array
 from .estimators import DEFAULT_BANDWIDTH, prediction_filter
 from .exceptions import FlexarmError
 
@@ -51,11 +51,22 @@ def estimation_error_law(amplitude, omega, delta, taylor_order: int = 1,
         ``samples`` (at the sample instants), each broadcast to omega * delta.
     """
     amplitude = finite_number("amplitude", amplitude, FlexarmError, nonnegative=True, unit="N m")
-    omega_a, delta_a = (np.asarray(v, dtype=float) for v in (omega, delta))
-    if not (np.all(np.isfinite(omega_a)) and np.all(omega_a >= 0)):
-        raise FlexarmError(f"omega must be finite and >= 0 rad/s, got {omega!r}")
-    if not (np.all(np.isfinite(delta_a)) and np.all(delta_a > 0)):
-        raise FlexarmError(f"delta must be finite and > 0 s, got {delta!r}")
+    omega_a = real_array("omega", omega, FlexarmError, nonnegative=True, unit="rad/s")
+    delta_a = real_array("delta", delta, FlexarmError, positive=True, unit="s")
+    try:
+        shape = np.broadcast_shapes(omega_a.shape, delta_a.shape)
+    except ValueError:
+        raise FlexarmError(f"omega (shape {omega_a.shape}) and delta (shape {delta_a.shape}) must "
+                           f"broadcast against each other") from None
+    # about twenty complex and real temporaries per point: refuse before allocating them
+    check_memory(400.0 * float(np.prod(shape)), f"the error law on {int(np.prod(shape))} points",
+                 "evaluate fewer (omega, delta) points at a time")
+    if estimator == "UDE":
+        bw = finite_number("bandwidth", bandwidth, FlexarmError, positive=True, unit="rad/s")
+        if np.any(bw * delta_a >= 1):
+            raise FlexarmError(f"bandwidth must lie in (0, 1/delta) rad/s for the UDE's integration "
+                               f"rule (the UDE controller refuses it otherwise), got {bw:g} rad/s "
+                               f"with delta up to {float(np.max(delta_a)):g} s")
     x = omega_a * delta_a
     z = np.exp(-1j * x)
     P = prediction_filter(estimator, z, delta_a, taylor_order, derivatives, bandwidth)

@@ -21,6 +21,7 @@ import copy
 
 import numpy as np
 
+from ._checks import finite_number, instance, integer
 from .exceptions import FlexarmError
 from .models import ArmModel
 from .simulator import zoh
@@ -82,15 +83,30 @@ def loop_matrix(plant: ArmModel, controller, measure=None, warmup: int = 8,
         observer keeps the gains designed for them); the object passed keeps both. None: the
         exact [q0, q0', q1, q1'].
     warmup : int
-        Periods run from rest before linearising, so that every memory is filled.
+        Periods run from rest before linearising, so that every memory is filled; 0..100000.
     scale : float
-        Size of the probing perturbation (small against the boundary layer).
+        Size of the probing perturbation (small against the boundary layer), in (0, 1e-3].
 
     Returns
     -------
     ndarray, (n, n)
         n = plant states + controller memory + sensor memory.
+
+    Raises
+    ------
+    LoopError
+        For a plant or controller of the wrong kind, a ``warmup`` or ``scale`` out of range, and
+        a loop that is not linear at the probing scale (the linearisation is outside its
+        validity: a signum law, boundary=None, switches at s = 0, and its "matrix" would hold
+        entries of order 1/scale): checked by one more probe along the diagonal direction,
+        which a linear map must reproduce as the sum of the columns.
     """
+    instance("plant", plant, ArmModel, LoopError, "an ArmModel (arm_model or control_model)")
+    if not all(hasattr(controller, m) for m in ("delta", "step", "reset")):
+        raise LoopError(f"controller must be a digital controller such as SMCDE(model, "
+                        f"boundary=0.05), got {controller!r}")
+    warmup = integer("warmup", warmup, 0, 100_000, LoopError)
+    scale = finite_number("scale", scale, LoopError, positive=True, hi=1e-3)
     Phi, Gam = zoh(plant.A, plant.B, controller.delta)
     controller = copy.deepcopy(controller)
     controller.reset()
@@ -108,10 +124,7 @@ def loop_matrix(plant: ArmModel, controller, measure=None, warmup: int = 8,
     objects = [controller] + ([measure] if measure is not None else [])
     sizes = [len(_get(o)) for o in objects]
     n = plant.n_states + sum(sizes)
-    M = np.empty((n, n))
-    for j in range(n):
-        z = np.zeros(n)
-        z[j] = scale
+    def response(z):
         objs = [copy.deepcopy(o) for o in objects]
         i = plant.n_states
         for o, size in zip(objs, sizes):
@@ -121,7 +134,24 @@ def loop_matrix(plant: ArmModel, controller, measure=None, warmup: int = 8,
         f = objs[1] if measure is not None else read
         xj = z[:plant.n_states]
         u = ctl.step(f(warmup, xj, ctl.u))
-        M[:, j] = np.concatenate([Phi @ xj + Gam * u] + [_get(o) for o in objs]) / scale
+        return np.concatenate([Phi @ xj + Gam * u] + [_get(o) for o in objs])
+
+    M = np.empty((n, n))
+    for j in range(n):
+        z = np.zeros(n)
+        z[j] = scale
+        M[:, j] = response(z) / scale
+    # the map is linear only if a combined probe gives the sum of the columns
+    v = np.full(n, scale / np.sqrt(n))
+    combined, predicted = response(v), M @ v
+    mismatch = np.linalg.norm(combined - predicted)
+    if not mismatch <= 1e-4 * max(np.linalg.norm(predicted), scale):
+        raise LoopError(
+            f"the loop is not linear at the probing scale {scale:g} (a combined probe differs from "
+            f"the sum of the columns by {mismatch / max(np.linalg.norm(predicted), scale):.2g} "
+            f"relative): the linearisation is outside its validity. A signum law "
+            f"(boundary=None) switches at s = 0 and has no linearisation; give a boundary layer, "
+            f"e.g. boundary=0.05, or a smaller scale")
     return M
 
 

@@ -9,17 +9,29 @@ from __future__ import annotations
 
 import numpy as np
 
+from .exceptions import FlexarmError
+
 __all__ = ["rms", "estimate_overshoot", "settling_time", "total_variation", "compute_metrics",
            "SMALL_DEFLECTION", "aliased", "beyond_small_deflection", "validity_warnings"]
 
 
 def _window_mask(t, window):
+    """The samples of ``t`` inside the half-open window [t0, t1) [s]; refuses a window that is
+    not two finite times with t0 < t1, or that holds no sample of the run."""
+    t = np.asarray(t, dtype=float)
     if window is None:
         return np.ones_like(t, dtype=bool)
-    lo, hi = window
+    try:
+        lo, hi = (float(v) for v in window)
+    except (TypeError, ValueError):
+        raise FlexarmError(f"window must be two times (t0, t1) in s, got {window!r}") from None
+    if isinstance(window, str) or not (np.isfinite(lo) and np.isfinite(hi)) or not lo < hi:
+        raise FlexarmError(f"window must be two finite times t0 < t1 in s, got {window!r}")
     mask = (t >= lo) & (t < hi)                # half-open: [t0, t1)
     if not mask.any():
-        raise ValueError(f"window {window} s contains no sample of the run (0..{t[-1]:.3g} s)")
+        span = f"{t[0]:.3g}..{t[-1]:.3g} s" if t.size else "no samples"
+        raise FlexarmError(f"window {window} s contains no sample of the run ({span}); choose a "
+                           f"window inside the run")
     return mask
 
 

@@ -13,7 +13,7 @@ import dataclasses
 import control as ct
 import numpy as np
 
-from ._checks import finite_number
+from ._checks import finite_number, instance, real_array
 from .modes import ModeSet, hub_beam_modes
 from .parameters import ArmParameters, ParameterError
 
@@ -139,8 +139,8 @@ def arm_model(params: ArmParameters, n_modes: int = 3, zeta=None) -> ArmModel:
     if zeta is None:
         zeta = np.full(n_modes, params.zeta1)
     else:
-        zeta = np.broadcast_to(np.asarray(zeta, dtype=float), (n_modes,)).copy() \
-            if np.ndim(zeta) == 0 else np.asarray(zeta, dtype=float)
+        zeta = real_array("zeta", zeta, ParameterError, ndim=1)
+        zeta = np.broadcast_to(zeta, (n_modes,)).copy() if zeta.ndim == 0 else zeta
         if zeta.shape != (n_modes,):
             raise ParameterError(f"zeta must be a number or {n_modes} numbers, got shape {zeta.shape}")
         if not np.all(np.isfinite(zeta)) or np.any(zeta < 0) or np.any(zeta >= 1):
@@ -184,6 +184,7 @@ def perturbed_model(model: ArmModel, omega1: float = 1.0, inertia: float = 1.0,
     omega1, inertia, slope1 : float
         Factors > 0 on omega_1 [rad/s], I_t [kg m^2] and phi_1'(0) [1/m].
     """
+    instance("model", model, ArmModel, ParameterError, "an ArmModel (arm_model or control_model)")
     f = {n: finite_number(n, v, ParameterError, positive=True)
          for n, v in (("omega1", omega1), ("inertia", inertia), ("slope1", slope1))}
     omega = model.omega.copy()
@@ -241,7 +242,11 @@ def flexible_frequency_response(model: ArmModel, omega: np.ndarray, output: str 
         Frequencies [rad/s], > 0.
     output : {"tip", "hub_angle"}
     """
+    instance("model", model, ArmModel, ParameterError, "an ArmModel (arm_model or control_model)")
+    if not isinstance(output, str) or output not in ("tip", "hub_angle"):
+        raise ParameterError(f"output must be 'tip' or 'hub_angle', got {output!r}")
     out = {"tip": 0, "hub_angle": 1}[output]
+    omega = real_array("omega", omega, ParameterError, positive=True, unit="rad/s", ndim=1)
     A, B, C = model.A[2:, 2:], model.B[2:], model.C[out:out + 1, 2:]
     sys = ct.ss(A, B, C, np.zeros((1, 1)))
     resp = ct.frequency_response(sys, np.asarray(omega, dtype=float))

@@ -28,6 +28,7 @@ import numpy as np
 from scipy.linalg import eigh
 from scipy.optimize import brentq
 
+from ._checks import finite_number, integer, real_array
 from .parameters import ArmParameters, ParameterError
 
 __all__ = ["MAX_MODES", "characteristic_function", "clamped_free_roots",
@@ -94,6 +95,7 @@ def characteristic_roots(ratio: float, n_modes: int) -> np.ndarray:
         Number of flexible modes, 1..50.
     """
     _check_n_modes(n_modes)
+    ratio = finite_number("ratio", ratio, ParameterError, nonnegative=True)
     if not (math.isfinite(ratio) and ratio >= 0):
         raise ParameterError(f"inertia ratio must be a finite number >= 0, got {ratio!r}")
     lo, hi = clamped_free_roots(n_modes), pinned_free_roots(n_modes)
@@ -206,10 +208,10 @@ class ModeSet:
         return self.omega / (2 * math.pi)
 
     def _eval(self, x, order: int) -> np.ndarray:
-        x = np.atleast_1d(np.asarray(x, dtype=float))
+        x = np.atleast_1d(real_array("x", x, ParameterError, unit="m"))
         l = self.params.length
         if np.any(x < -1e-12 * l) or np.any(x > l * (1 + 1e-12)):
-            raise ValueError(f"x must lie in [0, l] = [0, {l}] m")
+            raise ParameterError(f"x must lie in [0, l] = [0, {l}] m")
         xi = x / l
         out = np.empty((self.n_modes, len(x)))
         for i, (lam, a) in enumerate(zip(self.beta_l, self.coefficients)):
@@ -218,8 +220,8 @@ class ModeSet:
 
     def derivative(self, x, order: int) -> np.ndarray:
         """d^order phi_i / dx^order at x [m], shape (n, len(x)); order 0..3."""
-        if order not in (0, 1, 2, 3):
-            raise ValueError(f"order must be 0, 1, 2 or 3, got {order!r}")
+        if isinstance(order, bool) or order not in (0, 1, 2, 3):
+            raise ParameterError(f"order must be 0, 1, 2 or 3, got {order!r}")
         return self._eval(x, order)
 
     def shape(self, x) -> np.ndarray:
@@ -276,7 +278,7 @@ def hub_beam_modes(params: ArmParameters, n_modes: int = 3) -> ModeSet:
     """
     _check_n_modes(n_modes)
     if not isinstance(params, ArmParameters):
-        raise TypeError("params must be an ArmParameters (see load_parameters)")
+        raise ParameterError(f"params must be an ArmParameters (see load_parameters), got {params!r}")
     ratio = params.inertia_ratio
     lam = characteristic_roots(ratio, n_modes)
     l = params.length
@@ -322,8 +324,7 @@ def fem_frequencies(params: ArmParameters, n_modes: int = 3, n_elements: int = 6
     A second method, independent of the characteristic equation, used to check it.
     """
     _check_n_modes(n_modes)
-    if n_elements < 2 * n_modes:
-        raise ValueError(f"n_elements must be >= 2*n_modes = {2 * n_modes}, got {n_elements}")
+    integer("n_elements", n_elements, 2 * n_modes, 2000, ParameterError)
     h = params.length / n_elements
     EI, rhoA = params.flexural_rigidity, params.mass_per_length
     ke = EI / h**3 * np.array([[12, 6 * h, -12, 6 * h], [6 * h, 4 * h * h, -6 * h, 2 * h * h],
@@ -360,7 +361,10 @@ def calibrate_hub_inertia(params: ArmParameters, omega1: float | None = None) ->
     omega1 : float, optional
         Target first frequency [rad/s]; defaults to the identified ``params.omega1``.
     """
-    target = params.omega1 if omega1 is None else float(omega1)
+    if not isinstance(params, ArmParameters):
+        raise ParameterError(f"params must be an ArmParameters (see load_parameters), got {params!r}")
+    target = params.omega1 if omega1 is None else finite_number("omega1", omega1, ParameterError,
+                                                                positive=True, unit="rad/s")
     lam_c, lam_p = clamped_free_roots(1)[0], pinned_free_roots(1)[0]
     w_lo, w_hi = lam_c**2 * params.frequency_scale, lam_p**2 * params.frequency_scale
     if not (math.isfinite(target) and w_lo < target <= w_hi):
@@ -377,9 +381,8 @@ def calibrate_hub_inertia(params: ArmParameters, omega1: float | None = None) ->
 
 def frequencies_vs_hub_inertia(params: ArmParameters, hub_inertias, n_modes: int = 3) -> np.ndarray:
     """omega_i [rad/s] for each hub inertia in ``hub_inertias`` [kg m^2]; shape (len, n_modes)."""
-    hub = np.asarray(hub_inertias, dtype=float)
-    if np.any(~np.isfinite(hub)) or np.any(hub < 0):
-        raise ParameterError("hub_inertias must be finite and >= 0 [kg m^2]")
+    hub = np.atleast_1d(real_array("hub_inertias", hub_inertias, ParameterError, nonnegative=True,
+                                   unit="kg m^2", ndim=1, nonempty=True))
     scale = params.mass_per_length * params.length**3
     return np.array([characteristic_roots(h / scale, n_modes) for h in hub]) ** 2 \
         * params.frequency_scale

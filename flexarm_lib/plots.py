@@ -5,6 +5,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from .exceptions import FlexarmError, UnknownNameError
 from .models import ArmModel, flexible_frequency_response
 from .modes import ModeSet, characteristic_function, clamped_free_roots, frequencies_vs_hub_inertia, pinned_free_roots
 from .parameters import ArmParameters
@@ -109,6 +110,12 @@ def plot_run(result, axes=None, panels=("tip", "u", "d_est", "error"), t_max=Non
     05 draws its panels with this function once and then only moves the lines).
 
     ``elastic`` adds the elastic part of the tip deflection to the tip panel."""
+    known = ("tip", "u", "d_est", "error")
+    if isinstance(panels, str) or not isinstance(panels, (tuple, list)) or not panels:
+        raise FlexarmError(f"panels must be a non-empty sequence of {', '.join(known)}, got {panels!r}")
+    for panel in panels:
+        if not isinstance(panel, str) or panel not in known:
+            raise UnknownNameError(f"unknown panel {panel!r}; use tip, u, d_est or error")
     if axes is None:
         fig, axes = plt.subplots(len(panels), 1, figsize=(7, 1.9 * len(panels) + 0.6),
                                  sharex=True, layout="constrained")
@@ -136,7 +143,7 @@ def plot_run(result, axes=None, panels=("tip", "u", "d_est", "error"), t_max=Non
             lines[panel] = ax.plot(t, result.d - result.d_est, lw=0.7, color="C4")
             ax.set_ylabel(r"$d - d_{est}$ [N m]")
         else:
-            raise ValueError(f"unknown panel {panel!r}; use tip, u, d_est or error")
+            raise UnknownNameError(f"unknown panel {panel!r}; use tip, u, d_est or error")
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t [s]")
     if t_max is not None:
@@ -250,7 +257,7 @@ def plot_batch(result, metric: str = "vibration_rms", ax=None, scale: float = 1.
         ax.grid(alpha=0.3)
         return ax
     if len(names) != 2:
-        raise ValueError(f"plot needs one or two free axes, this result has {names}: select the "
+        raise FlexarmError(f"plot needs one or two free axes, this result has {names}: select the "
                          f"others first, e.g. result.sel({names[0]}=...)")
     from matplotlib.colors import LogNorm
     ax = _axes(ax, (5.5, 3.6))

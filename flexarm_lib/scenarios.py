@@ -10,9 +10,9 @@ import numpy as np
 
 from . import estimators as _estimators  # noqa: F401  (registers DOB, ESO, UDE)
 from ._checks import finite_number, integer
-from .controllers import CONTROLLERS
+from .controllers import CONTROLLERS, SlidingSurface
 from .disturbances import Disturbance, disturbance_from_spec
-from .exceptions import FlexarmError
+from .exceptions import FlexarmError, UnknownNameError, UnknownSettingError
 from .models import arm_model, control_model
 from .parameters import DATA_DIR, load_parameters
 from .simulator import simulate
@@ -34,6 +34,14 @@ def scenario_names() -> list[str]:
 
 class ScenarioError(FlexarmError):
     """A scenario setting outside its allowed range."""
+
+
+class UnknownScenarioError(ScenarioError, UnknownNameError):
+    """A scenario name not in ``data/scenarios.json`` (also a ``KeyError``)."""
+
+
+class UnknownScenarioSettingError(ScenarioError, UnknownSettingError):
+    """A scenario setting that does not exist (also a ``TypeError``)."""
 
 
 def _models(parameters: str, plant_modes: int):
@@ -79,6 +87,9 @@ class Scenario:
         num("t_final", positive=True, unit="s")
         num("k", nonnegative=True, unit="N m")
         num("delta", positive=True, unit="s")
+        if self.delta > self.t_final:
+            raise ScenarioError(f"delta must be <= t_final = {self.t_final:g} s (the run must hold a "
+                                f"whole period), got {self.delta:g} s")
         if self.boundary is not None:
             num("boundary", positive=True)
         if self.jump_threshold is not None:
@@ -87,6 +98,12 @@ class Scenario:
             num("torque_limit", positive=True, unit="N m")
         if self.estimator_bandwidth is not None:
             num("estimator_bandwidth", positive=True, unit="rad/s")
+        if not isinstance(self.c, SlidingSurface):
+            try:
+                surface = SlidingSurface(self.c)
+            except FlexarmError as exc:
+                raise ScenarioError(str(exc)) from None
+            object.__setattr__(self, "c", surface.c[0] if np.ndim(self.c) == 0 else surface.c)
         object.__setattr__(self, "taylor_order", integer("taylor_order", self.taylor_order, 0, 3,
                                                          ScenarioError))
         object.__setattr__(self, "plant_modes", integer("plant_modes", self.plant_modes, 1, 50,
@@ -117,7 +134,7 @@ def get_scenario(name: str, **overrides) -> Scenario:
     """The named scenario ("fig3" ... "fig6") with optional field overrides."""
     raw = _raw()
     if name not in raw["scenarios"]:
-        raise KeyError(f"unknown scenario {name!r}; available: {', '.join(raw['scenarios'])}")
+        raise UnknownScenarioError(f"unknown scenario {name!r}; available: {', '.join(raw['scenarios'])}")
     spec = raw["scenarios"][name]
     d = {k: v["value"] for k, v in raw["defaults"].items()}
     d["window"] = tuple(d["window"])
@@ -127,7 +144,9 @@ def get_scenario(name: str, **overrides) -> Scenario:
         overrides["disturbance"] = disturbance_from_spec(overrides["disturbance"])
     unknown = set(overrides) - {f.name for f in dataclasses.fields(Scenario)}
     if unknown:
-        raise TypeError(f"unknown scenario setting(s) {sorted(unknown)}")
+        raise UnknownScenarioSettingError(
+            f"unknown scenario setting(s) {sorted(unknown)}; the settings are "
+            f"{', '.join(f.name for f in dataclasses.fields(Scenario) if f.name not in ('name', 'title'))}")
     return dataclasses.replace(sc, **overrides)
 
 

@@ -30,8 +30,9 @@ import math
 import numpy as np
 import scipy.linalg
 
-from ._checks import finite_number, integer
+from ._checks import finite_number, instance, integer
 from .exceptions import FlexarmError
+from .metrics import _window_mask
 from .models import ArmModel, arm_model
 
 __all__ = ["SensorError", "SensorSpec", "SensorChain", "RigObserver", "modal_rms",
@@ -102,15 +103,21 @@ class SensorSpec:
                    seed=seed)
 
     def __post_init__(self):
-        if not (isinstance(self.encoder_counts, (int, np.integer)) and self.encoder_counts >= 0):
-            raise SensorError(f"encoder_counts must be an integer >= 0, got {self.encoder_counts!r}")
+        set_ = lambda name, v: object.__setattr__(self, name, v)
+        set_("encoder_counts", integer("encoder_counts", self.encoder_counts, 0, 10**9, SensorError))
+        set_("strain_location", finite_number("strain_location", self.strain_location, SensorError,
+                                              positive=True, unit="m (from the hub, inside the arm)"))
         for name in ("strain_noise", "angle_noise"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v >= 0):
-                raise SensorError(f"{name} must be finite and >= 0, got {v!r}")
-        cutoff = self.filter_cutoff_hz
-        if cutoff is not None and not (math.isfinite(cutoff) and cutoff > 0):
-            raise SensorError(f"filter_cutoff_hz must be > 0 Hz or None, got {self.filter_cutoff_hz!r}")
+            set_(name, finite_number(name, getattr(self, name), SensorError, nonnegative=True,
+                                     unit="strain" if name == "strain_noise" else "rad"))
+        if self.filter_cutoff_hz is not None:
+            set_("filter_cutoff_hz", finite_number("filter_cutoff_hz", self.filter_cutoff_hz,
+                                                   SensorError, positive=True, unit="Hz (or None)"))
+        if self.seed is None:
+            raise SensorError("seed must be an integer in 0..2**32 - 1: runs with noise are "
+                              "reproducible only with a fixed seed (for a fresh realisation pass "
+                              "a new integer, e.g. secrets.randbelow(2**32))")
+        set_("seed", integer("seed", self.seed, 0, 2**32 - 1, SensorError))
 
 
 def _strain_row(model: ArmModel, x_s: float) -> np.ndarray:
@@ -149,6 +156,13 @@ class SensorChain:
 
     def __init__(self, plant: ArmModel, control: ArmModel, spec: SensorSpec, delta: float,
                  velocity: str = "observer", disturbance_intensity: float = 1.0):
+        instance("plant", plant, ArmModel, SensorError, "an ArmModel (arm_model(params, n))")
+        instance("control", control, ArmModel, SensorError, "the control model (control_model(params))")
+        instance("spec", spec, SensorSpec, SensorError, "a SensorSpec (e.g. SensorSpec.rig())")
+        delta = finite_number("delta", delta, SensorError, lo=1e-6, hi=1.0, unit="s")
+        if velocity == "observer":
+            disturbance_intensity = finite_number("disturbance_intensity", disturbance_intensity,
+                                                  SensorError, positive=True, unit="N^2 m^2 per sample")
         l = plant.params.length
         if not 0 < spec.strain_location < l:
             raise SensorError(f"strain_location must lie in (0, {l}) m, got {spec.strain_location!r}")
@@ -302,7 +316,7 @@ class RigObserver(SensorChain):
 def modal_rms(result, plant: ArmModel, window=None) -> np.ndarray:
     """RMS [m] of each flexible mode's contribution phi_i(l) q_i to the tip, over a window."""
     t = result.t
-    mask = np.ones_like(t, bool) if window is None else (t >= window[0]) & (t < window[1])
+    mask = _window_mask(t, window)
     q = result.x[mask][:, 2::2]
     return np.sqrt(np.mean((q * plant.tip_deflection) ** 2, axis=0))
 

@@ -28,7 +28,7 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
-from ._checks import check_memory, finite_number, integer
+from ._checks import check_memory, finite_number, integer, real_array
 from .controllers import CONTROLLER_MEMBERS, DigitalController
 from .disturbances import Disturbance, as_disturbance, evaluate_function
 from .exceptions import FlexarmError
@@ -218,7 +218,7 @@ def _check_inputs(plant, controller, t_final, x0, substeps):
     nx = plant.n_states
     if x0 is None:
         x0 = np.zeros(nx)
-    x0 = np.asarray(x0, dtype=float).reshape(-1)
+    x0 = real_array("x0", x0, SimulationError).reshape(-1)
     if x0.shape != (nx,):
         raise SimulationError(
             f"x0 must have {nx} entries (the plant's state {plant.state_names}), got {x0.size}")
@@ -290,6 +290,16 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
     True
     """
     t_final, delta, N, x0 = _check_inputs(plant, controller, t_final, x0, substeps)
+    if measure is not None:
+        import inspect
+        try:
+            inspect.signature(measure).bind(0, x0, 0.0)
+        except TypeError:
+            raise SimulationError(f"measure must be a function measure(k, x, u) -> 4 states "
+                                  f"(sample index, plant state, applied torque), or None, got "
+                                  f"{measure!r}") from None
+        except ValueError:          # a builtin without a signature: let the call decide
+            pass
     if torque_limit is not None:
         torque_limit = finite_number("torque_limit", torque_limit, SimulationError, positive=True,
                                      unit="N m")
@@ -341,7 +351,10 @@ def _loop_general(controller, disc, W, x0, U, S, DE, DA, lim, measure):
     x = x0.copy()
     for k in range(N):
         X[k] = x
-        u = controller.step(measure(k, x, U[k - 1] if k else 0.0))
+        y = measure(k, x, U[k - 1] if k else 0.0)
+        if k == 0:
+            _check_measurement(y)
+        u = controller.step(y)
         if abs(u) > lim:
             u = math.copysign(lim, u)
             controller.applied(u)
@@ -351,6 +364,19 @@ def _loop_general(controller, disc, W, x0, U, S, DE, DA, lim, measure):
             raise _diverged((k + 1) * disc.delta)
     X[N] = x
     return X
+
+
+def _check_measurement(y) -> None:
+    """The first value of a ``measure`` function: four finite numbers (the control model's
+    state), refused otherwise before the controller sees it."""
+    try:
+        arr = real_array("measure(k, x, u)", y, SimulationError)
+    except SimulationError:
+        raise SimulationError(f"measure(k, x, u) must return the 4 control-model states "
+                              f"(q0, q0_dot, q1, q1_dot) as numbers, got {y!r}") from None
+    if arr.shape != (4,):
+        raise SimulationError(f"measure(k, x, u) must return the 4 control-model states "
+                              f"(q0, q0_dot, q1, q1_dot), got shape {arr.shape}")
 
 
 def _loop_decoupled(plant, controller, disc, W, x0, U, S, DE, DA, lim):

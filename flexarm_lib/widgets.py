@@ -17,8 +17,10 @@ import ipywidgets as W
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ._checks import choice, finite_number, instance, integer
 from .controllers import CONTROLLERS, SMCDE
 from .estimators import DEFAULT_BANDWIDTH, ESTIMATORS
+from .exceptions import FlexarmError, UnknownSettingError
 from .metrics import validity_warnings
 from .modes import hub_beam_modes
 from .parameters import ArmParameters
@@ -227,7 +229,10 @@ def hub_inertia_view(params: ArmParameters, hub_inertia: float, n_modes: int = 3
     -------
     dict with ``x`` [m], ``shapes`` (n_modes, n_points), ``omega`` [rad/s], ``beta_l``.
     """
-    p = dataclasses.replace(params, hub_inertia=float(hub_inertia))
+    instance("params", params, ArmParameters, FlexarmError, "an ArmParameters (load_parameters)")
+    hub_inertia = finite_number("hub_inertia", hub_inertia, FlexarmError, positive=True, unit="kg m^2")
+    n_points = integer("n_points", n_points, 2, 100_000)
+    p = dataclasses.replace(params, hub_inertia=hub_inertia)
     modes = hub_beam_modes(p, n_modes)
     x = np.linspace(0, p.length, n_points)
     shapes = modes.shape(x) / np.sqrt(p.total_inertia / (p.mass_per_length * p.length))
@@ -239,6 +244,8 @@ class HubInertiaExplorer(Explorer):
     pinned-free (I_h = 0) and clamped-free (I_h -> infinity) limits."""
 
     def __init__(self, params: ArmParameters, n_modes: int = 3):
+        instance("params", params, ArmParameters, FlexarmError, "an ArmParameters (load_parameters)")
+        n_modes = integer("n_modes", n_modes, 1, 10)
         super().__init__()
         self.params, self.n_modes = params, n_modes
         self.controls = {"hub_inertia": W.FloatLogSlider(
@@ -290,7 +297,7 @@ def slider_value(name: str, value, lo: float, hi: float, rel: float = 1e-9) -> f
     """
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
             or not math.isfinite(value):
-        raise ValueError(f"{name} must be a number in [{lo:g}, {hi:g}], got {value!r}")
+        raise FlexarmError(f"{name} must be a number in [{lo:g}, {hi:g}], got {value!r}")
     value = float(value)
     tol = rel * max(abs(lo), abs(hi), 1.0)
     if lo - tol <= value < lo:
@@ -298,7 +305,7 @@ def slider_value(name: str, value, lo: float, hi: float, rel: float = 1e-9) -> f
     elif hi < value <= hi + tol:
         value = hi
     if not lo <= value <= hi:
-        raise ValueError(f"{name} must be in [{lo:g}, {hi:g}], got {value!r}")
+        raise FlexarmError(f"{name} must be in [{lo:g}, {hi:g}], got {value!r}")
     return value
 
 
@@ -341,7 +348,9 @@ def explorer_run(delta_ms: float = 1.0, frequency_hz: float = 4.15, amplitude: f
                                                   ("delta_ms", "frequency_hz", "amplitude", "boundary"))
     if estimator_bandwidth is not None:
         estimator_bandwidth = slider_value("estimator_bandwidth", estimator_bandwidth, 10.0, 3000.0)
-    delta = delta_ms * 1e-3                        # the controller name is checked by the scenario
+    taylor_order = integer("taylor_order", taylor_order, 0, 3)
+    controller = choice("controller", controller, CONTROLLERS)
+    delta = delta_ms * 1e-3
     n = int(EXPLORER_T_FINAL / delta)
     substeps = int(max(1, min(10, 8000 // n)))
     result = run_scenario(
@@ -414,8 +423,18 @@ class DeltaFrequencyExplorer(Explorer):
     place, and a metrics table."""
 
     def __init__(self, **initial):
+        unknown = set(initial) - set(EXPLORER_DEFAULTS) - {"estimator_bandwidth"}
+        if unknown:
+            raise UnknownSettingError(f"unknown explorer setting(s) {sorted(unknown)}; the settings "
+                                      f"are {', '.join(EXPLORER_DEFAULTS)}, estimator_bandwidth")
         super().__init__()
         v = {**EXPLORER_DEFAULTS, **initial}
+        # the sliders' own ranges (a widget would clip a value outside them without a word)
+        for name, lo, hi in (("delta_ms", 0.1, 20.0), ("frequency_hz", 0.5, 40.0),
+                             ("amplitude", 0.0, 1.0), ("boundary", 0.0, 0.5)):
+            v[name] = slider_value(name, v[name], lo, hi)
+        v["taylor_order"] = integer("taylor_order", v["taylor_order"], 0, 3)
+        v["controller"] = choice("controller", v["controller"], CONTROLLERS)
         style = {"description_width": "initial"}
         cu = False
         self.controls = {

@@ -30,3 +30,45 @@ def test_calibrate_writes_a_consistent_set(tmp_path):
 def test_calibrate_out_of_range_is_a_clear_error(tmp_path, capsys):
     assert main(["calibrate", "--omega1", "500", "--out", str(tmp_path / "x.json")]) == 2
     assert "omega1" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("setting, words", [
+    ("c=abc", "c must be one number or four numbers"),
+    ("c={}", "c must be one number or four numbers"),
+    ("delta=3", "delta"),
+    ("foo=1", "unknown scenario setting"),
+    ("taylor_order=9", "taylor_order"),
+])
+def test_run_refuses_bad_settings_in_one_line(setting, words, capsys):
+    """Issue 24 item 8: a bad --set is one error line and exit code 2, never a traceback."""
+    assert main(["run", "fig5", "--set", setting]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and words in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_run_refuses_a_disturbance_that_is_not_json(capsys):
+    assert main(["run", "fig5", "--disturbance", "{kind: sine"]) == 2
+    err = capsys.readouterr().err
+    assert "--disturbance is not JSON" in err and len(err.strip().splitlines()) == 1
+
+
+def test_an_import_that_raises_is_one_error_line(tmp_path, monkeypatch, capsys):
+    (tmp_path / "flexarm_broken_plugin.py").write_text("raise RuntimeError('broken plugin')\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    assert main(["run", "fig5", "--import", "flexarm_broken_plugin"]) == 2
+    err = capsys.readouterr().err
+    assert "--import flexarm_broken_plugin" in err and "broken plugin" in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_the_cli_catches_library_refusals_only():
+    """main() handles FlexarmError (every refusal) and nothing broader: a bug elsewhere shows
+    its traceback instead of hiding as a one-line 'error'."""
+    import ast
+    import inspect
+
+    import flexarm_lib.__main__ as cli
+    tree = ast.parse(inspect.getsource(cli.main))
+    caught = {ast.unparse(h.type) for h in ast.walk(tree) if isinstance(h, ast.ExceptHandler)}
+    assert caught <= {"FlexarmError", "CommandError", "KeyboardInterrupt"}, caught

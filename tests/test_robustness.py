@@ -103,8 +103,8 @@ def test_design_surface_with_poles_too_fast(cm):
 
 
 @pytest.mark.parametrize("kwargs, phrase", [
-    (dict(amplitude=0.5, omega=26.0, delta=-1e-3), "delta must be finite and > 0"),
-    (dict(amplitude=0.5, omega=-26.0, delta=1e-3), "omega must be finite and >= 0"),
+    (dict(amplitude=0.5, omega=26.0, delta=-1e-3), "'delta' must be > 0 s"),
+    (dict(amplitude=0.5, omega=-26.0, delta=1e-3), "'omega' must be >= 0 rad/s"),
     (dict(amplitude="0.5", omega=26.0, delta=1e-3), "'amplitude' must be a number"),
 ])
 def test_error_law_refuses_nonsense(kwargs, phrase):
