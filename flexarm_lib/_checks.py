@@ -9,7 +9,7 @@ import os
 from .exceptions import FlexarmError, SizeError
 
 __all__ = ["DEFAULT_MEMORY_LIMIT", "finite_number", "integer", "memory_limit", "real_array",
-           "choice", "instance",
+           "choice", "instance", "freeze_arrays",
            "check_memory"]
 
 #: default memory budget of one run or sweep [bytes]; FLEXARM_MEMORY_LIMIT_GB overrides it
@@ -72,6 +72,25 @@ def check_memory(needed: float, what: str, knobs: str) -> None:
             f"{what} would need about {needed / 1e9:.2g} GB, more than the {limit / 1e9:.3g} GB "
             f"allowed: {knobs}. (Raise the limit with the environment variable "
             f"FLEXARM_MEMORY_LIMIT_GB if this machine has the memory.)")
+
+
+def freeze_arrays(obj) -> None:
+    """Replace every ndarray field of a frozen dataclass by a read-only copy.
+
+    Models are shared: the scenarios' cache hands the same plant to every run, so an in-place
+    change such as ``plant.A[3, 2] *= 4`` would silently alter every later run in the process.
+    Read-only arrays make that a ``ValueError: assignment destination is read-only`` at the
+    line that tries; ``model.A.copy()`` gives a writable array to experiment with.
+    """
+    import dataclasses
+
+    import numpy as np
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        if isinstance(v, np.ndarray):
+            v = v.copy()
+            v.setflags(write=False)
+            object.__setattr__(obj, f.name, v)
 
 
 def real_array(name: str, value, error: type[Exception] = FlexarmError, *, positive: bool = False,

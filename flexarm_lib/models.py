@@ -13,7 +13,7 @@ import dataclasses
 import control as ct
 import numpy as np
 
-from ._checks import finite_number, instance, real_array
+from ._checks import finite_number, freeze_arrays, instance, real_array
 from .modes import ModeSet, hub_beam_modes
 from .parameters import ArmParameters, ParameterError
 
@@ -54,6 +54,9 @@ class ArmModel:
     C: np.ndarray
     modes: ModeSet
     kind: str
+
+    def __post_init__(self):
+        freeze_arrays(self)        # shared by the scenarios' cache: read-only (see freeze_arrays)
 
     @property
     def n_modes(self) -> int:

@@ -28,7 +28,7 @@ import numpy as np
 from scipy.linalg import eigh
 from scipy.optimize import brentq
 
-from ._checks import finite_number, integer, real_array
+from ._checks import finite_number, freeze_arrays, integer, real_array
 from .parameters import ArmParameters, ParameterError
 
 __all__ = ["MAX_MODES", "characteristic_function", "clamped_free_roots",
@@ -197,6 +197,9 @@ class ModeSet:
     tip_slope: np.ndarray
     total_inertia: float
     coefficients: np.ndarray
+
+    def __post_init__(self):
+        freeze_arrays(self)        # shared through the models of the scenarios' cache
 
     @property
     def n_modes(self) -> int:

@@ -271,3 +271,25 @@ def test_reproduce_out_on_a_file(tmp_path, capsys):
     for out in (f, f / "sub"):
         assert main(["reproduce", "--out", str(out)]) == 2
         assert "is a file, not a folder" in capsys.readouterr().err
+
+
+def test_cached_models_cannot_be_corrupted():
+    """Issue 24 item 2: the scenarios' cache hands every run the same plant; an in-place change
+    of its arrays must be refused, and later runs must give what they gave before."""
+    before = fl.run_scenario("fig5", t_final=1.0).metrics(window=(0.5, 1.0))["vibration_rms"]
+    plant, ctl, _, _ = fl.get_scenario("fig5").build()
+    for name in ("A", "B", "C", "omega", "zeta", "slope_at_hub", "tip_deflection"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(plant, name)[0] *= 4
+    with pytest.raises(ValueError, match="read-only"):
+        plant.A[3, 2] *= 4
+    with pytest.raises(ValueError, match="read-only"):
+        ctl.model.B[1, 0] = 0.0
+    with pytest.raises(ValueError, match="read-only"):
+        plant.modes.coefficients[0, 0] = 0.0
+    after = fl.run_scenario("fig5", t_final=1.0).metrics(window=(0.5, 1.0))["vibration_rms"]
+    assert after == before
+    # a copy is the way to experiment, and it is writable
+    A = plant.A.copy()
+    A[3, 2] *= 4
+    assert A[3, 2] == 4 * plant.A[3, 2]
