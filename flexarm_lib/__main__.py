@@ -193,6 +193,9 @@ def _run(args) -> int:
           f"metrics over {window[0]:g}-{min(window[1], sc.t_final):g} s")
     for key in ("vibration_rms", "tip_rms", "est_error_rms", "u_rms", "chattering"):
         print(f"  {key:15s} {m[key]:.6g}")
+    from .metrics import validity_warnings
+    for warning in validity_warnings(m):
+        print(f"warning: {warning}", file=sys.stderr)
     return 0
 
 

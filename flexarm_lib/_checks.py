@@ -59,9 +59,15 @@ def memory_limit() -> float:
     if raw is None:
         return DEFAULT_MEMORY_LIMIT
     try:
-        return float(raw) * 1e9
+        gb = float(raw)
     except ValueError:
-        raise SizeError(f"FLEXARM_MEMORY_LIMIT_GB must be a number of gigabytes, got {raw!r}") from None
+        gb = math.nan
+    if not (math.isfinite(gb) and gb > 0):
+        # NaN, inf, 0 or a negative would switch every size check off (or refuse everything)
+        raise SizeError(f"the environment variable FLEXARM_MEMORY_LIMIT_GB must be a positive, "
+                        f"finite number of gigabytes (e.g. 4), got {raw!r}; unset it for the "
+                        f"default {DEFAULT_MEMORY_LIMIT / 1e9:g} GB")
+    return gb * 1e9
 
 
 def check_memory(needed: float, what: str, knobs: str) -> None:

@@ -37,7 +37,7 @@ from ._checks import check_memory, finite_number
 from .controllers import DigitalController
 from .disturbances import Constant, Sine, Step, disturbance_from_spec, period_integrals
 from .exceptions import FlexarmError, MissingAttributeError, UnknownNameError
-from .metrics import estimate_overshoot
+from .metrics import SMALL_DEFLECTION, estimate_overshoot
 from .progress import Progress
 from .scenarios import Scenario, get_scenario
 from .simulator import DIVERGENCE_LIMIT, augmented, zoh
@@ -94,6 +94,13 @@ class BatchResult:
         (for a step: the extrapolation's overshoot). NaN where the run diverged.
     diverged : ndarray of bool, the grid's shape
         True where a state exceeded the divergence limit: the controller stopped working.
+    aliased : ndarray of bool, the grid's shape
+        True where a disturbance sine lies above the Nyquist frequency pi / delta: the
+        estimator sees an aliased, slower signal (:func:`~flexarm_lib.metrics.aliased`).
+    beyond_small_deflection : ndarray of bool, the grid's shape
+        True where the elastic tip deflection at a sample anywhere in the run exceeds
+        :data:`~flexarm_lib.metrics.SMALL_DEFLECTION` times the length: outside the linear
+        model, read the numbers as a sign of failure (:func:`~flexarm_lib.metrics.beyond_small_deflection`).
     scenario : str
     settings : dict
         The settings every case shares (each scenario field that is not an axis, and the
@@ -107,6 +114,8 @@ class BatchResult:
     scenario: str
     settings: dict
     window: tuple
+    aliased: np.ndarray | None = None
+    beyond_small_deflection: np.ndarray | None = None
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name not in self.metrics:
@@ -142,9 +151,12 @@ class BatchResult:
         if unknown:
             raise BatchKeyError(f"unknown axis {sorted(unknown)}; axes: {', '.join(self.axes)}")
         idx = tuple(index)
+        flag = lambda v: None if v is None else v[idx]
         return BatchResult(axes=axes, metrics={k: v[idx] for k, v in self.metrics.items()},
                            diverged=self.diverged[idx], scenario=self.scenario,
-                           settings={**self.settings, **values}, window=self.window)
+                           settings={**self.settings, **values}, window=self.window,
+                           aliased=flag(self.aliased),
+                           beyond_small_deflection=flag(self.beyond_small_deflection))
 
     def to_frame(self) -> np.ndarray:
         """One row per case: a numpy record array with a column per axis, per metric and
@@ -157,6 +169,9 @@ class BatchResult:
                 columns[name] = v.astype(float)
         columns.update({name: v.ravel() for name, v in self.metrics.items()})
         columns["diverged"] = self.diverged.ravel()
+        for name in ("aliased", "beyond_small_deflection"):
+            if getattr(self, name) is not None:
+                columns[name] = getattr(self, name).ravel()
         return np.rec.fromarrays(list(columns.values()), names=list(columns))
 
     def plot(self, metric: str = "vibration_rms", **kwargs):
@@ -278,11 +293,36 @@ class WindowAccumulator:
 # --------------------------------------------------------------------------------------------
 # cases
 # --------------------------------------------------------------------------------------------
+def _axis_length(name, values) -> int:
+    """The number of cases an axis holds, without converting it (a huge axis is refused by
+    the memory estimate before anything is built)."""
+    if isinstance(values, np.ndarray):
+        return 1 if values.ndim == 0 else int(values.shape[0])
+    if isinstance(values, (str, bytes, dict)) or not hasattr(values, "__len__"):
+        return 1
+    return len(values)
+
+
 def _axis_values(name, values):
-    arr = list(np.atleast_1d(np.asarray(values, dtype=object)).ravel()) \
-        if not isinstance(values, (str, dict)) else [values]
+    """The cases of one axis: the elements of the top-level sequence, each one case, never
+    unpacked further: ``{"c": [(1, 0.8931, 1, 1), (2, 0.8931, 2, 2)]}`` is two surfaces, a
+    disturbance value that is a list of specs is one summed disturbance. A single value (a
+    number, a string, a dict) is an axis of one case."""
+    if name == "window":
+        raise SweepError("'window' cannot be an axis: a batch's metrics share one window; pass "
+                         "it as a fixed setting, run_batch(..., window=(t0, t1)) [s], or run one "
+                         "batch per window")
+    if isinstance(values, np.ndarray):
+        arr = [values.item()] if values.ndim == 0 else list(values)
+    elif isinstance(values, (str, bytes, dict)) or not hasattr(values, "__iter__"):
+        arr = [values]
+    else:
+        arr = list(values)
     if not arr:
         raise SweepError(f"the axis {name!r} needs at least one value")
+    arr = [v.item() if isinstance(v, np.generic) else
+           tuple(v.tolist()) if isinstance(v, np.ndarray) else
+           tuple(v) if isinstance(v, list) and name != "disturbance" else v for v in arr]
     if name in _RANGES:
         lo, hi, unit = _RANGES[name]
         arr = [finite_number(name, v, SweepError, lo=lo, hi=hi, unit=unit) for v in arr]
@@ -291,8 +331,30 @@ def _axis_values(name, values):
     if all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in arr):
         return np.array(arr, dtype=float)
     out = np.empty(len(arr), dtype=object)
-    out[:] = arr
+    for i, v in enumerate(arr):
+        out[i] = v
     return out
+
+
+def _check_controller_settings(base: Scenario, axes: dict) -> None:
+    """Refuse an axis that no controller of the batch reads (declared by each class's
+    ``scenario_settings``): its cases would be identical without a word. (A fixed setting
+    the controller ignores is one case, labelled by its controller: kept, so that one set of
+    settings can be passed to every controller.)"""
+    from .controllers import CONTROLLERS
+    names = [str(c) for c in axes["controller"]] if "controller" in axes else [base.controller]
+    classes = [CONTROLLERS[n] for n in names if n in CONTROLLERS]
+    declared = [getattr(cls, "scenario_settings", None) for cls in classes]
+    if not classes or any(d is None for d in declared):
+        return                          # a class that declares nothing: nothing to check
+    readers = lambda cls: getattr(cls, "scenario_settings", ())
+    known = set().union(*(readers(cls) for cls in CONTROLLERS.values()))
+    for name in axes:
+        if name in known and not any(name in d for d in declared):
+            raise SweepError(f"{name!r} is an axis of this batch, but "
+                             f"{' and '.join(names)} ignore{'s' if len(names) == 1 else ''} it: "
+                             f"every case would be the same. It is read by "
+                             f"{', '.join(n for n, c in CONTROLLERS.items() if name in readers(c))}")
 
 
 def _with_disturbance_setting(dist, name, value):
@@ -373,6 +435,10 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
     if not isinstance(grid, dict) or not grid:
         raise SweepError("grid must be a non-empty dict of axis name -> values, e.g. "
                          "{'delta': [1e-3, 2e-3], 'frequency_hz': [4.15, 10.0]}")
+    overlap = set(grid) & set(settings) if isinstance(grid, dict) else set()
+    if overlap:
+        raise SweepError(f"{sorted(overlap)} is both an axis and a fixed setting of this batch; "
+                         f"give it in one place only (as an axis: a list of its values)")
     if isinstance(scenario, Scenario):
         fixed = dict(settings)
         if "disturbance" in fixed:
@@ -387,7 +453,14 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
     if unknown:
         raise SweepError(f"unknown axis {sorted(unknown)}; an axis is a scenario setting "
                          f"({', '.join(sorted(field_names))}) or {', '.join(DISTURBANCE_AXES)}")
+    lengths = [_axis_length(axis, values) for axis, values in grid.items()]
+    n_cases = math.prod(lengths)
+    na_ = 2 * base.plant_modes + 2 + max(base.disturbance.n_states, 2)
+    check_memory(8.0 * n_cases * (na_**2 + (_CHUNK + 2) * (na_ + 4) + 60),
+                 f"a batch of {' x '.join(map(str, lengths))} = {n_cases} cases",
+                 "use fewer values per axis (or split the grid into several batches)")
     axes = {axis: _axis_values(axis, values) for axis, values in grid.items()}
+    _check_controller_settings(base, axes)
     shape = tuple(len(v) for v in axes.values())
     n_cases = int(np.prod(shape))
     modes = max([base.plant_modes] + [int(v) for v in axes.get("plant_modes", [])])
@@ -412,6 +485,8 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
         groups.setdefault(key, []).append(i)
     metrics = {m: np.full(n_cases, np.nan) for m in BATCH_METRICS}
     diverged = np.zeros(n_cases, dtype=bool)
+    beyond = np.zeros(n_cases, dtype=bool)
+    aliased = np.array([c.disturbance.max_frequency > math.pi / c.delta for c in cases])
     counts = np.array([math.floor(c.t_final / c.delta + 1e-9) for c in cases])
     work = float(np.sum(counts))
     steps = sum(int(counts[idx].max()) for idx in groups.values())
@@ -419,15 +494,18 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
                   work / 4e6 + steps * 4e-5) as bar:
         done = 0
         for idx in groups.values():
-            out, div = _run_group([cases[i] for i in idx], [built[i] for i in idx], bar, done)
+            out, div, peak = _run_group([cases[i] for i in idx], [built[i] for i in idx], bar, done)
             done += int(counts[idx].max())
             for m in BATCH_METRICS:
                 metrics[m][idx] = np.where(div, np.nan, out[m])
             diverged[idx] = div
+            beyond[idx] = peak > SMALL_DEFLECTION * built[idx[0]][0].params.length
     return BatchResult(axes=axes, metrics={m: v.reshape(shape) for m, v in metrics.items()},
                        diverged=diverged.reshape(shape), scenario=name,
                        settings=_shared_settings(base, axes),
-                       window=base.window if "window" not in axes else None)
+                       window=base.window if "window" not in axes else None,
+                       aliased=aliased.reshape(shape),
+                       beyond_small_deflection=beyond.reshape(shape))
 
 
 def _shared_settings(base: Scenario, axes: dict) -> dict:
@@ -439,7 +517,8 @@ def _shared_settings(base: Scenario, axes: dict) -> dict:
 
 
 def _run_group(cases, built, bar, done):
-    """One group of cases of one structure; returns (metrics per case, diverged per case)."""
+    """One group of cases of one structure; returns (metrics per case, diverged per case, the
+    largest elastic tip deflection at a sample of the whole run per case [m])."""
     plant = built[0][0]
     n, ne = plant.n_states, built[0][3].n_states
     na_ = n + ne
@@ -495,6 +574,7 @@ def _run_group(cases, built, bar, done):
     limited = bool(np.isfinite(lim).any())
     law: DigitalController = type(built[0][1]).stacked([b[1] for b in built])
     diverged = np.zeros(nc, dtype=bool)
+    run_peak = np.zeros(nc)
     buf_x = np.empty((_CHUNK, nc, na_))
     buf_u = np.empty((_CHUNK, nc))
     buf_de = np.empty((_CHUNK, nc))
@@ -529,6 +609,8 @@ def _run_group(cases, built, bar, done):
                         Xa[i] += J                           # a step inside this period
                 X[:na] = Xa
                 acc.add(k, buf_x[:L, :na], buf_u[:L, :na], buf_de[:L, :na], buf_s[:L, :na])
+                vib = np.abs(buf_x[:L, :na, :n] @ C_vib)
+                run_peak[:na] = np.fmax(run_peak[:na], np.max(vib, axis=0))
                 bad = ~np.all(np.isfinite(X[:na]) & (np.abs(X[:na]) < DIVERGENCE_LIMIT), axis=1)
                 if bad.any():
                     diverged[:na] |= bad
@@ -538,7 +620,7 @@ def _run_group(cases, built, bar, done):
     out = acc.result(n_window)
     inverse = np.empty(nc, dtype=int)
     inverse[order] = np.arange(nc)
-    return {m: v[inverse] for m, v in out.items()}, diverged[inverse]
+    return {m: v[inverse] for m, v in out.items()}, diverged[inverse], run_peak[inverse]
 
 
 def _step(law, rows):

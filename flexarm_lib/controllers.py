@@ -293,6 +293,9 @@ class SMC:
     """
 
     name = "SMC"
+    #: the :class:`~flexarm_lib.scenarios.Scenario` fields ``from_scenario`` reads (a batch
+    #: refuses an axis or setting that no controller of it reads)
+    scenario_settings = ("c", "k", "boundary", "delta")
     #: the attributes that carry the controller's state from one sample to the next (what
     #: :func:`~flexarm_lib.loop.loop_matrix` perturbs to linearise a closed loop)
     memory = ("s", "u_eq", "u")
@@ -489,6 +492,7 @@ class SMCDE(SMC):
     """
 
     name = "SMCDE"
+    scenario_settings = SMC.scenario_settings + ("taylor_order", "derivatives", "jump_threshold")
     memory = SMC.memory + ("history",)
 
     def __init__(self, model: ArmModel, c=0.8931, k: float = 0.45, delta: float = 1e-3,

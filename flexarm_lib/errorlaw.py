@@ -51,6 +51,10 @@ def estimation_error_law(amplitude, omega, delta, taylor_order: int = 1,
         ``samples`` (at the sample instants), each broadcast to omega * delta.
     """
     amplitude = finite_number("amplitude", amplitude, FlexarmError, nonnegative=True, unit="N m")
+    for v in (omega, delta):                 # an array's size is known before converting it
+        if isinstance(v, np.ndarray):
+            check_memory(400.0 * v.size, f"the error law on {v.size} points",
+                         "evaluate fewer (omega, delta) points at a time")
     omega_a = real_array("omega", omega, FlexarmError, nonnegative=True, unit="rad/s")
     delta_a = real_array("delta", delta, FlexarmError, positive=True, unit="s")
     try:

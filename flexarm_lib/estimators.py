@@ -55,6 +55,7 @@ class _FilteredEstimator(SMC):
     """
 
     memory = SMC.memory + ("d_est",)
+    scenario_settings = SMC.scenario_settings + ("estimator_bandwidth",)
 
     def __init__(self, model, c=0.8931, k: float = 0.45, boundary: float | None = None,
                  delta: float = 1e-3, bandwidth: float = DEFAULT_BANDWIDTH):

@@ -239,3 +239,85 @@ def test_estimate_overshoot_closed_form():
     assert fl.metrics.estimate_overshoot(d, [0.0, 0.3, 0.6, 0.3]) == pytest.approx(0.3)
     assert fl.metrics.estimate_overshoot(-d, [0.0, -0.3, -0.6, -0.3]) == pytest.approx(0.3)
     assert fl.metrics.estimate_overshoot(d, [0.0, 0.1, 0.2, 0.3]) == 0.0
+
+
+# ------------------------------------------------------------------ axes never reinterpreted
+def test_an_axis_of_surfaces_is_one_case_per_surface():
+    """Issue 24 item 3: an axis of 4-tuples gave 8 cases of one number each."""
+    surfaces = [(1.0, 0.8931, 1.0, 1.0), (2.0, 0.8931, 2.0, 2.0)]
+    res = fl.run_batch("fig5", {"c": surfaces}, t_final=T_FINAL, window=WINDOW)
+    assert res.shape == (2,)
+    assert [tuple(c) for c in res.c] == surfaces
+    for i, c in enumerate(surfaces):
+        single = single_metrics(c=c)
+        assert res["vibration_rms"][i] == pytest.approx(single["vibration_rms"], rel=1e-6)
+    # a 2-D array: its rows are the cases
+    res2 = fl.run_batch("fig5", {"c": np.array(surfaces)}, t_final=T_FINAL, window=WINDOW)
+    assert res2.shape == (2,)
+    np.testing.assert_allclose(res2["vibration_rms"], res["vibration_rms"], rtol=1e-12)
+
+
+def test_a_list_of_disturbances_is_one_summed_disturbance():
+    sine = {"kind": "sine", "amplitude": 0.5, "frequency_hz": 4.15}
+    step = {"kind": "step", "amplitude": 0.3, "t_start": 0.5}
+    res = fl.run_batch("fig5", {"disturbance": [[sine, step], sine]}, t_final=T_FINAL,
+                       window=WINDOW)
+    assert res.shape == (2,)
+    assert fl.run_batch("fig5", {"disturbance": [[sine, step]]}, t_final=T_FINAL,
+                        window=WINDOW).shape == (1,)          # gave 2 cases
+    summed = single_metrics(disturbance=[sine, step])
+    assert res["est_error_samples_rms"][0] == pytest.approx(summed["est_error_samples_rms"], rel=1e-6)
+    assert res["est_error_samples_rms"][0] != pytest.approx(res["est_error_samples_rms"][1], rel=1e-3)
+
+
+def test_a_window_axis_is_refused_naming_the_fixed_setting():
+    with pytest.raises(fl.SweepError, match=r"'window' cannot be an axis.*window=\(t0, t1\)"):
+        fl.run_batch("fig5", {"window": [(0.2, 0.4), (0.4, 1.2)]}, t_final=T_FINAL)
+
+
+def test_an_axis_that_is_also_a_fixed_setting_is_refused():
+    with pytest.raises(fl.SweepError, match="both an axis and a fixed setting"):
+        fl.run_batch("fig5", {"delta": [1e-3, 2e-3]}, delta=1e-3, t_final=T_FINAL, window=WINDOW)
+
+
+@pytest.mark.parametrize("grid, settings, name, controller", [
+    ({"estimator_bandwidth": [50.0, 500.0]}, {}, "estimator_bandwidth", "SMCDE"),
+    ({"taylor_order": [0, 3]}, {"controller": "SMC"}, "taylor_order", "SMC"),
+    ({"jump_threshold": [0.1, 0.2]}, {"controller": "ESO"}, "jump_threshold", "ESO"),
+])
+def test_a_setting_the_controller_ignores_is_refused(grid, settings, name, controller):
+    """Issue 22: {"taylor_order": [0, 3], "estimator_bandwidth": [50, 500]} with SMC returned
+    four identical u_rms."""
+    with pytest.raises(fl.SweepError, match=f"'{name}'.*{controller} ignores it"):
+        fl.run_batch("fig5", grid, t_final=T_FINAL, window=WINDOW, **settings)
+
+
+def test_a_setting_read_by_one_controller_of_the_axis_is_kept():
+    res = fl.run_batch("fig5", {"controller": ["SMC", "SMCDE"], "taylor_order": [0, 1]},
+                       t_final=T_FINAL, window=WINDOW)
+    u = res["u_rms"]
+    assert u[0, 0] == u[0, 1]                   # SMC: the same case twice, as it should be
+    assert u[1, 0] != u[1, 1]                   # SMCDE reads it
+
+
+# ------------------------------------------------------------------ validity flags
+def test_batches_flag_aliased_cases():
+    """Issue 24 item 4: a sine above Nyquist gave a 2.59 N m 'estimation error' in a sweep
+    without a flag. Nyquist at delta = 2 ms is 250 Hz."""
+    res = fl.run_batch("fig5", {"frequency_hz": [4.15, 249.0, 251.0, 400.0]}, delta=2e-3,
+                       t_final=T_FINAL, window=WINDOW)
+    assert res.aliased.tolist() == [False, False, True, True]
+    assert res.sel(frequency_hz=400.0).aliased.shape == ()
+    frame = res.to_frame()
+    assert frame["aliased"].tolist() == [False, False, True, True]
+
+
+def test_batches_flag_cases_beyond_small_deflection():
+    """The flag agrees with the single run's own flag (compute_metrics, whole run)."""
+    grid = {"amplitude": [0.3, 2.0]}          # SMC, k = 0.45 N m: 2.7 mm, then 0.23 m of 0.5 m
+    res = fl.run_batch("fig5", grid, controller="SMC", t_final=T_FINAL, window=WINDOW)
+    for i, a in enumerate(grid["amplitude"]):
+        r = fl.run_scenario("fig5", controller="SMC", t_final=T_FINAL, window=WINDOW,
+                            disturbance={"kind": "sine", "amplitude": a, "frequency_hz": 4.15})
+        assert bool(res.beyond_small_deflection[i]) == fl.metrics.beyond_small_deflection(r)
+    assert res.beyond_small_deflection.tolist() == [False, True]

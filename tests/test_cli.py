@@ -72,3 +72,24 @@ def test_the_cli_catches_library_refusals_only():
     tree = ast.parse(inspect.getsource(cli.main))
     caught = {ast.unparse(h.type) for h in ast.walk(tree) if isinstance(h, ast.ExceptHandler)}
     assert caught <= {"FlexarmError", "CommandError", "KeyboardInterrupt"}, caught
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--disturbance", '{"kind": "sine", "amplitude": 0.5, "frequency_hz": 1e6}',
+      "--set", "t_final=0.05", "--set", "window=[0, 0.05]"], "Nyquist"),
+    (["--controller", "SMC", "--disturbance", '{"kind": "sine", "amplitude": 20, "frequency_hz": 4.15}',
+      "--set", "t_final=1.2"], "small-deflection"),
+])
+def test_run_warns_when_the_numbers_are_outside_the_model(args, words, capsys):
+    """Issue 24 item 4: the CLI printed metrics for a 1 MHz disturbance or a 2.9 m tip motion of a
+    0.5 m arm without a word."""
+    assert main(["run", "fig5", *args]) == 0
+    out = capsys.readouterr()
+    assert "vibration_rms" in out.out
+    lines = [line for line in out.err.splitlines() if line.startswith("warning: ")]
+    assert len(lines) == 1 and words in lines[0]
+
+
+def test_run_prints_no_warning_for_the_paper_case(capsys):
+    assert main(["run", "fig5", "--set", "t_final=1.0", "--set", "window=[0.5, 1.0]"]) == 0
+    assert "warning" not in capsys.readouterr().err

@@ -293,3 +293,46 @@ def test_cached_models_cannot_be_corrupted():
     A = plant.A.copy()
     A[3, 2] *= 4
     assert A[3, 2] == 4 * plant.A[3, 2]
+
+
+def _peak_bytes(call):
+    """Peak memory traced while ``call`` runs (numpy reports its buffers to tracemalloc)."""
+    import tracemalloc
+    tracemalloc.start()
+    try:
+        call()
+    finally:
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+    return peak
+
+
+def test_a_huge_batch_is_refused_before_it_converts_its_axes():
+    """Issue 24 item 5: a 5e7-case batch was refused only after 100 s and 2.9 GB (the axes were
+    converted case by case first). The estimate now comes from the axes' lengths: a view of
+    5e7 values (no memory of its own) is refused with almost nothing allocated."""
+    k = np.broadcast_to(0.45, (50_000_000,))
+    def call():
+        with pytest.raises(fl.SizeError, match="50000000 cases"):
+            fl.run_batch("fig5", {"k": k}, t_final=0.5, window=(0.25, 0.5))
+    assert _peak_bytes(call) < 20e6
+
+
+def test_the_error_law_on_a_huge_grid_is_refused_before_it_allocates():
+    omega = np.broadcast_to(26.0, (50_000_000,))       # peaked at 7.2 GB
+    def call():
+        with pytest.raises(fl.SizeError, match="error law on 50000000 points"):
+            fl.estimation_error_law(0.5, omega, 1e-3)
+    assert _peak_bytes(call) < 20e6
+    # a small grid still runs and agrees with the closed form of the hold error (A x)^2/24
+    x = 26.0 * 1e-3
+    hold = fl.estimation_error_law(0.5, np.array([26.0]), 1e-3)["hold"][0]
+    assert hold == pytest.approx(0.5 * x / math.sqrt(24), rel=1e-3)
+
+
+@pytest.mark.parametrize("raw", ["nan", "inf", "0", "-1", "", "lots"])
+def test_a_memory_budget_that_is_not_a_positive_number_is_refused(raw, monkeypatch):
+    """NaN (and inf) switched every size check off: needed > nan is always False."""
+    monkeypatch.setenv("FLEXARM_MEMORY_LIMIT_GB", raw)
+    with pytest.raises(fl.SizeError, match="FLEXARM_MEMORY_LIMIT_GB must be a positive"):
+        fl.run_scenario("fig5", t_final=0.1)
