@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 from pathlib import Path
 from typing import Any
 
@@ -171,9 +172,12 @@ class ArmParameters:
 
 
 def _resolve(name: str | Path) -> Path:
-    path = Path(name)
-    if path.suffix == ".json" or path.exists():
-        return path
+    """The file of a parameter set: a bare name (``"table1"``: no folder, no ``.json``) is
+    always the shipped ``data/<name>.json``, so that a file or folder of that name in the
+    working directory cannot shadow it; a ``Path``, a name ending in ``.json`` or holding a
+    folder is a path."""
+    if isinstance(name, Path) or name.endswith(".json") or "/" in name or os.sep in name:
+        return Path(name)
     return DATA_DIR / f"{name}.json"
 
 

@@ -25,7 +25,27 @@ SCENARIO_FILE = DATA_DIR / "scenarios.json"
 
 @lru_cache(maxsize=1)
 def _raw() -> dict:
-    return json.loads(SCENARIO_FILE.read_text())
+    """The scenarios file, or a ScenarioError naming it and saying what is wrong (missing,
+    empty, truncated, or without its 'defaults' and 'scenarios' objects)."""
+    path = SCENARIO_FILE
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"the scenarios file {path} is missing (it ships with the "
+                            f"toolbox: restore it, e.g. git checkout {path.name})") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"the scenarios file {path} cannot be read ({exc})") from None
+    if not text.strip():
+        raise ScenarioError(f"the scenarios file {path} is empty (restore it, e.g. git checkout)")
+    try:
+        raw = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ScenarioError(f"the scenarios file {path} is not valid JSON (truncated?): {exc}") from None
+    if not (isinstance(raw, dict) and isinstance(raw.get("scenarios"), dict)
+            and isinstance(raw.get("defaults"), dict) and raw["scenarios"]):
+        raise ScenarioError(f"the scenarios file {path} must hold a 'defaults' object and a "
+                            f"non-empty 'scenarios' object")
+    return raw
 
 
 def scenario_names() -> list[str]:
@@ -136,10 +156,14 @@ def get_scenario(name: str, **overrides) -> Scenario:
     if name not in raw["scenarios"]:
         raise UnknownScenarioError(f"unknown scenario {name!r}; available: {', '.join(raw['scenarios'])}")
     spec = raw["scenarios"][name]
-    d = {k: v["value"] for k, v in raw["defaults"].items()}
-    d["window"] = tuple(d["window"])
-    sc = Scenario(name=name, title=spec["title"], controller=spec["controller"],
-                  disturbance=disturbance_from_spec(spec["disturbance"]), **d)
+    try:
+        d = {k: v["value"] for k, v in raw["defaults"].items()}
+        d["window"] = tuple(d["window"])
+        sc = Scenario(name=name, title=spec["title"], controller=spec["controller"],
+                      disturbance=disturbance_from_spec(spec["disturbance"]), **d)
+    except (KeyError, TypeError) as exc:       # a damaged file, not the caller's input
+        raise ScenarioError(f"the scenarios file {SCENARIO_FILE}: scenario {name!r} or its "
+                            f"defaults are incomplete ({type(exc).__name__}: {exc})") from None
     if "disturbance" in overrides and not isinstance(overrides["disturbance"], Disturbance):
         overrides["disturbance"] = disturbance_from_spec(overrides["disturbance"])
     unknown = set(overrides) - {f.name for f in dataclasses.fields(Scenario)}

@@ -93,3 +93,106 @@ def test_run_warns_when_the_numbers_are_outside_the_model(args, words, capsys):
 def test_run_prints_no_warning_for_the_paper_case(capsys):
     assert main(["run", "fig5", "--set", "t_final=1.0", "--set", "window=[0.5, 1.0]"]) == 0
     assert "warning" not in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ files and interrupted commands
+@pytest.fixture
+def scenario_file(tmp_path, monkeypatch):
+    """Point the scenarios module at a file of the test's making (and forget the cached one)."""
+    from flexarm_lib import scenarios
+    path = tmp_path / "scenarios.json"
+    monkeypatch.setattr(scenarios, "SCENARIO_FILE", path)
+    scenarios._raw.cache_clear()
+    yield path
+    scenarios._raw.cache_clear()
+
+
+@pytest.mark.parametrize("content, words", [
+    (None, "is missing"), ("", "is empty"), ('{"defaults": {"k": {"val', "not valid JSON"),
+    ("[]", "must hold a 'defaults' object"), ('{"defaults": {}, "scenarios": {"fig5": {}}}', "incomplete"),
+])
+def test_a_damaged_scenarios_file_is_one_error_naming_it(scenario_file, content, words, capsys):
+    """Issue 24 item 8: a raw JSONDecodeError, FileNotFoundError or TypeError (and the CLI then
+    blamed --disturbance)."""
+    import shutil
+    if content is not None:
+        scenario_file.write_text(content)
+    with pytest.raises(fl.ScenarioError, match=words) as err:
+        fl.get_scenario("fig5")
+    assert str(scenario_file) in str(err.value)
+    assert main(["run", "fig5"]) == 2
+    out = capsys.readouterr().err
+    assert str(scenario_file) in out and len(out.strip().splitlines()) == 1
+    assert "--disturbance" not in out
+    # the shipped file, copied, works: the failures above came from the damage
+    shutil.copy(fl.scenarios.DATA_DIR / "scenarios.json", scenario_file)
+    fl.scenarios._raw.cache_clear()
+    assert fl.get_scenario("fig5").controller == "SMCDE"
+
+
+@pytest.mark.parametrize("content, words", [
+    (None, "no parameter file"), ("", "not valid JSON"), ('{"parameters": {"length": ', "not valid JSON"),
+])
+def test_a_damaged_parameter_file_is_one_error_naming_it(tmp_path, content, words):
+    path = tmp_path / "arm.json"
+    if content is not None:
+        path.write_text(content)
+    with pytest.raises(fl.ParameterError, match=words) as err:
+        fl.load_parameters(path)
+    assert str(path) in str(err.value)
+
+
+def test_a_folder_in_the_working_directory_cannot_shadow_a_shipped_set(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "table1").mkdir()                           # was "is a directory"
+    (tmp_path / "table1_calibrated").write_text('{"parameters": {}}')
+    assert fl.load_parameters("table1") == fl.load_parameters(fl.parameters.DATA_DIR / "table1.json")
+    assert fl.load_parameters("table1_calibrated").omega1 == pytest.approx(26.06)
+    # an explicit path still reads the file it names
+    with pytest.raises(fl.ParameterError, match="directory"):
+        fl.load_parameters(tmp_path / "table1")
+
+
+def _interrupt_after(monkeypatch, n):
+    """run_scenario raises KeyboardInterrupt (Ctrl-C) on its call number n + 1."""
+    from flexarm_lib import scenarios
+    real, calls = scenarios.run_scenario, []
+    def run(name, *args, **kw):
+        calls.append(name)
+        if len(calls) > n:
+            raise KeyboardInterrupt
+        return real(name, *args, **kw)
+    monkeypatch.setattr(scenarios, "run_scenario", run)
+
+
+def test_an_interrupted_reproduce_leaves_no_partial_outputs(tmp_path, monkeypatch, capsys):
+    out = tmp_path / "figs"
+    _interrupt_after(monkeypatch, 2)
+    assert main(["reproduce", "--out", str(out)]) == 130
+    assert list(out.iterdir()) == []                         # nothing, not two figures
+    assert "interrupted" in capsys.readouterr().err
+
+
+def test_an_interrupted_reproduce_keeps_the_previous_complete_outputs(tmp_path, monkeypatch):
+    out = tmp_path / "figs"
+    assert main(["reproduce", "--out", str(out)]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert "metrics.csv" in before and len(before) == len(fl.scenario_names()) + 1
+    _interrupt_after(monkeypatch, 3)
+    assert main(["reproduce", "--out", str(out)]) == 130
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+@pytest.mark.parametrize("sub", ["", "figures"])
+def test_reproduce_refuses_the_shipped_data_folder(sub, monkeypatch, capsys):
+    data = fl.parameters.DATA_DIR
+    listing = sorted(p.name for p in data.iterdir())
+    target = str(data / sub) if sub else str(data)
+    assert main(["reproduce", "--out", target]) == 2
+    assert "inside the shipped data folder" in capsys.readouterr().err
+    # --force passes the guard (interrupted at once: nothing is written into data/)
+    _interrupt_after(monkeypatch, 0)
+    assert main(["reproduce", "--out", target, "--force"]) == 130
+    if sub:
+        (data / sub).rmdir()                                  # created empty by --force
+    assert sorted(p.name for p in data.iterdir()) == listing
