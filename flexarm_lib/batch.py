@@ -490,12 +490,13 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
     counts = np.array([math.floor(c.t_final / c.delta + 1e-9) for c in cases])
     work = float(np.sum(counts))
     steps = sum(int(counts[idx].max()) for idx in groups.values())
-    with Progress(steps, f"batch {' x '.join(map(str, shape))}", progress,
+    # the bar counts one unit per case set up (its matrix exponentials) and one per sample step
+    with Progress(steps + n_cases, f"batch {' x '.join(map(str, shape))}", progress,
                   work / 4e6 + steps * 4e-5) as bar:
         done = 0
         for idx in groups.values():
             out, div, peak = _run_group([cases[i] for i in idx], [built[i] for i in idx], bar, done)
-            done += int(counts[idx].max())
+            done += int(counts[idx].max()) + len(idx)
             for m in BATCH_METRICS:
                 metrics[m][idx] = np.where(div, np.nan, out[m])
             diverged[idx] = div
@@ -537,12 +538,17 @@ def _run_group(cases, built, bar, done):
     M2 = np.empty((nc, ne, ne))
     X = np.zeros((nc, na_))
     pre, post, corr = {}, {}, {}
+    memo = {}             # cases that share delta and exosystem share their exponentials
     for i, ((_, _, x0, dist), d) in enumerate(zip(built, dd)):
         M = augmented(plant.A, plant.B, dist)
-        Phi[i], Gam[i] = zoh(M, B_aug, d)
         G, h = dist.generator(), dist.output()
-        I_d, M2[i] = period_integrals(G, h, d)
+        key = (float(d), M.tobytes(), G.tobytes(), np.asarray(h, dtype=float).tobytes())
+        if key not in memo:
+            memo[key] = (*zoh(M, B_aug, d), *period_integrals(G, h, d))
+        Phi[i], Gam[i], I_d, M2[i] = memo[key]
         H[i], m1[i] = h, h @ I_d
+        if i % 64 == 63:
+            bar.update(done + i + 1)
         X[i, :n], X[i, n:] = x0, dist.state(0.0)
         seen = set()
         for k, tau, col in dist.step_events(d, int(counts[i])):
@@ -616,7 +622,7 @@ def _run_group(cases, built, bar, done):
                     diverged[:na] |= bad
                     X[:na][bad] = 0.0
                 k += L
-                bar.update(done + k)
+                bar.update(done + nc + k)
     out = acc.result(n_window)
     inverse = np.empty(nc, dtype=int)
     inverse[order] = np.arange(nc)

@@ -336,3 +336,52 @@ def test_a_memory_budget_that_is_not_a_positive_number_is_refused(raw, monkeypat
     monkeypatch.setenv("FLEXARM_MEMORY_LIMIT_GB", raw)
     with pytest.raises(fl.SizeError, match="FLEXARM_MEMORY_LIMIT_GB must be a positive"):
         fl.run_scenario("fig5", t_final=0.1)
+
+
+def test_progress_on_a_terminal_is_one_rewritten_line():
+    import io
+    stream = io.StringIO()
+    with Progress(200, "batch 200", show=None, estimate_s=100.0, stream=stream) as p:
+        for done in range(0, 201, 1):
+            p.update(done)
+    text = stream.getvalue()
+    assert text.endswith("100 %\n") and text.count("\n") == 1        # one line, rewritten
+    assert text.count("\r") == 102             # once per per cent (0..100), and the closing line
+    quiet = io.StringIO()
+    with Progress(200, "short", show=None, estimate_s=0.1, stream=quiet) as p:
+        p.update(100)
+    assert quiet.getvalue() == ""                                     # short work: no bar
+
+
+def test_a_long_batch_reports_progress_through_setup_and_steps(monkeypatch):
+    """Issue 24 item 9: a 60 000-case batch ran 198 s without a bar; the setup of the cases
+    (their matrix exponentials) was not counted at all."""
+    import io
+
+    from flexarm_lib import batch
+    seen = []
+
+    class Recorder(Progress):
+        def __init__(self, total, label, show=None, estimate_s=0.0, threshold=2.0, stream=None):
+            super().__init__(total, label, None, 100.0, threshold, io.StringIO())
+            seen.append(self)
+
+        def update(self, done):
+            super().update(done)
+            self.values = getattr(self, "values", []) + [done]
+
+    monkeypatch.setattr(batch, "Progress", Recorder)
+    fl.run_batch("fig5", {"k": list(np.linspace(0.3, 0.6, 200))}, t_final=0.2, window=(0.1, 0.2))
+    (bar,) = seen
+    assert bar.values == sorted(bar.values)
+    assert bar.values[0] < 200 < bar.values[-1] == bar.total == 200 + 200    # setup, then steps
+    assert bar.stream.getvalue().endswith("100 %\n")
+
+
+def test_modal_rms_refuses_a_window_outside_the_run():
+    plant = fl.arm_model(fl.load_parameters("table1_calibrated"), 3)
+    r = fl.run_scenario("fig5", t_final=0.5)
+    with pytest.raises(fl.FlexarmError, match=r"window \(10, 20\) s contains no sample"):
+        fl.modal_rms(r, plant, (10, 20))                  # was NaN
+    inside = fl.modal_rms(r, plant, (0.1, 0.5))
+    assert inside.shape == (3,) and np.all(np.isfinite(inside)) and np.all(inside > 0)
