@@ -69,7 +69,13 @@ class SensorSpec:
     angle_noise : float
         Standard deviation of extra white noise on the angle [rad], >= 0.
     seed : int
-        Seed of the noise generator (runs are reproducible).
+        Seed of the noise generator (runs are reproducible), 0..2**32 - 1.
+    velocity : {"observer", "difference", "rig"}
+        How the controller's velocities are rebuilt by default for these sensors, the default of
+        :func:`simulate_with_sensors`: "observer" (the one-mode Kalman filter of
+        :class:`SensorChain`), "difference" (backward differences), "rig" (the
+        :class:`RigObserver` that knows the filter and mode 2). :meth:`rig` sets "rig", the
+        only one of the three that works with the rig's 8 Hz filter (notebook 07).
     """
 
     encoder_counts: int = 40000
@@ -78,6 +84,7 @@ class SensorSpec:
     strain_noise: float = 0.0
     angle_noise: float = 0.0
     seed: int = 0
+    velocity: str = "observer"
 
     @classmethod
     def rig(cls, encoder_lines: int = 1024, adc_bits: int = 12, strain_full_scale: float = 1e-4,
@@ -92,7 +99,22 @@ class SensorSpec:
           2 strain_full_scale / 2^bits (the quantisation alone is 1/sqrt(12) of it, the rest is
           the amplifier and the film), times ``noise_factor``;
         * a first-order analog filter at ``filter_cutoff_hz``: 8 Hz lies between mode 1 (4.15 Hz)
-          and mode 2 (12.3 Hz), near their geometric mean (7.2 Hz).
+          and mode 2 (12.3 Hz), near their geometric mean (7.2 Hz);
+        * ``velocity="rig"``: :func:`simulate_with_sensors` rebuilds the state with the
+          :class:`RigObserver` by default, the loop of notebook 07 (the one-mode observer
+          diverges behind this filter).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import flexarm_lib as fl
+        >>> p = fl.load_parameters("table1_calibrated")
+        >>> plant, cm = fl.arm_model(p, 3), fl.control_model(p)
+        >>> x0 = np.zeros(plant.n_states); x0[0] = 0.1
+        >>> r = fl.simulate_with_sensors(plant, cm, fl.SMCDE(cm, boundary=0.05), fl.SensorSpec.rig(),
+        ...                              2.0, x0, fl.sine_disturbance(0.5, 4.15))
+        >>> bool(r.metrics(window=(1.0, 2.0))["vibration_rms"] < 0.01)     # [m]: the loop works
+        True
         """
         lsb = 2 * finite_number("strain_full_scale", strain_full_scale, SensorError, positive=True) \
             / 2 ** integer("adc_bits", adc_bits, 8, 24, SensorError)
@@ -100,7 +122,7 @@ class SensorSpec:
                    filter_cutoff_hz=filter_cutoff_hz,
                    strain_noise=lsb * finite_number("noise_factor", noise_factor, SensorError,
                                                     nonnegative=True),
-                   seed=seed)
+                   seed=seed, velocity="rig")
 
     def __post_init__(self):
         set_ = lambda name, v: object.__setattr__(self, name, v)
@@ -118,6 +140,8 @@ class SensorSpec:
                               "reproducible only with a fixed seed (for a fresh realisation pass "
                               "a new integer, e.g. secrets.randbelow(2**32))")
         set_("seed", integer("seed", self.seed, 0, 2**32 - 1, SensorError))
+        if self.velocity not in ("observer", "difference", "rig"):
+            raise SensorError(f"velocity must be 'observer', 'difference' or 'rig', got {self.velocity!r}")
 
 
 def _strain_row(model: ArmModel, x_s: float) -> np.ndarray:
@@ -148,6 +172,13 @@ class SensorChain:
     spec : SensorSpec
     delta : float
         Sampling period [s].
+    velocity : {"observer", "difference"}
+        The velocities from the one-mode Kalman filter, or from backward differences.
+    disturbance_intensity : float
+        The observer's process noise: the unknown torque as white noise of intensity q_d
+        [N^2 m^2 / s] (per sample, variance q_d delta), the same unit as :class:`RigObserver`'s.
+        The default 1000 N^2 m^2/s (1 N^2 m^2 per sample at delta = 1 ms) makes a fast observer
+        that trusts the measurements; :func:`simulate_with_sensors` uses 0.1 N^2 m^2/s.
     """
 
     memory = ("filtered", "xhat", "prev")
@@ -155,14 +186,14 @@ class SensorChain:
     VELOCITIES = ("observer", "difference")
 
     def __init__(self, plant: ArmModel, control: ArmModel, spec: SensorSpec, delta: float,
-                 velocity: str = "observer", disturbance_intensity: float = 1.0):
+                 velocity: str = "observer", disturbance_intensity: float = 1000.0):
         instance("plant", plant, ArmModel, SensorError, "an ArmModel (arm_model(params, n))")
         instance("control", control, ArmModel, SensorError, "the control model (control_model(params))")
         instance("spec", spec, SensorSpec, SensorError, "a SensorSpec (e.g. SensorSpec.rig())")
         delta = finite_number("delta", delta, SensorError, lo=1e-6, hi=1.0, unit="s")
         if velocity == "observer":
             disturbance_intensity = finite_number("disturbance_intensity", disturbance_intensity,
-                                                  SensorError, positive=True, unit="N^2 m^2 per sample")
+                                                  SensorError, positive=True, unit="N^2 m^2/s")
         l = plant.params.length
         if not 0 < spec.strain_location < l:
             raise SensorError(f"strain_location must lie in (0, {l}) m, got {spec.strain_location!r}")
@@ -184,15 +215,15 @@ class SensorChain:
 
     def _design_observer(self, control: ArmModel, qd: float) -> None:
         """Steady-state Kalman filter on the control model (3), measurements [q0, q1] rebuilt
-        from the sensors; the unknown disturbance is its process noise (intensity qd [N^2 m^2]
-        per sample), the sensor noise its measurement noise."""
+        from the sensors; the unknown disturbance is its process noise (intensity qd
+        [N^2 m^2 / s], variance qd delta per sample), the sensor noise its measurement noise."""
         from .simulator import zoh
         Phi, Gam = zoh(control.A, control.B, self.delta)
         C = np.array([[1.0, 0, 0, 0], [0, 0, 1.0, 0]])
         r_angle = max(self.resolution**2 / 12 + self.spec.angle_noise**2, 1e-14)
         r_q1 = max((self.spec.strain_noise / self.strain_per_q1) ** 2, 1e-14)
         R = np.diag([r_angle + self.slope1**2 * r_q1, r_q1])
-        Q = qd * np.outer(Gam, Gam) + 1e-14 * np.eye(4)
+        Q = qd * self.delta * np.outer(Gam, Gam) + 1e-14 * np.eye(4)
         self.obs = (Phi, Gam, C, _kalman_gain(Phi, C, Q, R))
 
     def reset(self) -> None:
@@ -322,25 +353,44 @@ def modal_rms(result, plant: ArmModel, window=None) -> np.ndarray:
 
 
 def simulate_with_sensors(plant: ArmModel, control: ArmModel, controller, spec: SensorSpec,
-                          t_final: float, x0, disturbance=None, velocity: str = "observer",
-                          disturbance_intensity: float | None = None, design_modes: int = 2,
+                          t_final: float, x0, disturbance=None, velocity: str | None = None,
+                          disturbance_intensity: float = 0.1, design_modes: int = 2,
                           **kwargs):
     """:func:`~flexarm_lib.simulator.simulate` with the controller seeing the rig's sensors.
 
-    Builds the :class:`SensorChain` for ``controller`` (its delta; simulate passes the applied torque for the
-    observer) and passes it as ``measure``; ``velocity="rig"`` builds the :class:`RigObserver`
-    of notebook 07 instead. ``disturbance_intensity``: the observer's process noise (default
-    1e-4 N^2 m^2 per sample for the one-mode observer, 0.1 N^2 m^2/s for the RigObserver);
-    ``design_modes``: the RigObserver's flexible modes (ignored by the other chains).
-    Raises SimulationError if the loop diverges.
+    Builds the :class:`SensorChain` for ``controller`` (its delta; simulate passes the applied
+    torque for the observer) and passes it as ``measure``; ``velocity="rig"`` builds the
+    :class:`RigObserver` of notebook 07 instead.
+
+    Parameters
+    ----------
+    plant, control : ArmModel
+        The simulated arm and the control model the states are rebuilt for.
+    controller : DigitalController
+    spec : SensorSpec
+    t_final, x0, disturbance
+        As for :func:`~flexarm_lib.simulator.simulate`.
+    velocity : {"observer", "difference", "rig"}, optional
+        How the velocities are rebuilt; default ``spec.velocity`` ("rig" for
+        :meth:`SensorSpec.rig`, so the obvious call gives the loop that works).
+    disturbance_intensity : float
+        The observer's process noise [N^2 m^2 / s], the same unit for both observers
+        (default 0.1); unused with ``velocity="difference"``.
+    design_modes : int
+        The RigObserver's flexible modes (ignored by the other chains).
+
+    Raises
+    ------
+    SimulationError
+        If the loop diverges.
     """
     from .simulator import simulate
+    instance("spec", spec, SensorSpec, SensorError, "a SensorSpec (e.g. SensorSpec.rig())")
+    velocity = spec.velocity if velocity is None else velocity
     if velocity == "rig":
         chain = RigObserver(plant, control, spec, controller.delta, design_modes=design_modes,
-                            **({} if disturbance_intensity is None else
-                               {"disturbance_intensity": disturbance_intensity}))
+                            disturbance_intensity=disturbance_intensity)
     else:
-        disturbance_intensity = 1e-4 if disturbance_intensity is None else disturbance_intensity
         chain = SensorChain(plant, control, spec, controller.delta, velocity=velocity,
                             disturbance_intensity=disturbance_intensity)
     return simulate(plant, controller, t_final, x0, disturbance, measure=chain, **kwargs)

@@ -163,8 +163,50 @@ def test_observer_keeps_smcde_working_where_differences_do_not(calibrated):
     d = fl.sine_disturbance(0.5, 4.15)
     exact = fl.simulate(plant, fl.SMCDE(cm, boundary=0.05), 2.0, x0, d).metrics(window=(1, 2))
     obs = fl.simulate_with_sensors(plant, cm, fl.SMCDE(cm, boundary=0.05), spec, 2.0, x0, d,
-                                   disturbance_intensity=1e-2).metrics(window=(1, 2))
+                                   disturbance_intensity=10.0).metrics(window=(1, 2))   # N^2 m^2/s
     assert obs["est_error_rms"] < 2 * exact["est_error_rms"]
     with pytest.raises(fl.SimulationError, match="diverged"):
         fl.simulate_with_sensors(plant, cm, fl.SMCDE(cm, boundary=0.05), spec, 2.0, x0, d,
                                  velocity="difference")
+
+
+def test_the_rig_spec_gives_the_loop_that_works_by_default():
+    """Issue 22 item 4: simulate_with_sensors(..., SensorSpec.rig(), ...), the obvious call for
+    the rig's loop, diverged (the default was the one-mode observer); it is the RigObserver's
+    loop now, the same run as velocity="rig" given explicitly."""
+    p = fl.load_parameters("table1_calibrated")
+    plant, cm = fl.arm_model(p, 3), fl.control_model(p)
+    x0 = np.zeros(plant.n_states)
+    x0[0] = 0.1
+    d = fl.sine_disturbance(0.5, 4.15)
+    rig = fl.SensorSpec.rig()
+    assert rig.velocity == "rig" and fl.SensorSpec().velocity == "observer"
+    obvious = fl.simulate_with_sensors(plant, cm, fl.SMCDE(cm, boundary=0.05), rig, 2.0, x0, d)
+    explicit = fl.simulate_with_sensors(plant, cm, fl.SMCDE(cm, boundary=0.05), rig, 2.0, x0, d,
+                                        velocity="rig")
+    np.testing.assert_array_equal(obvious.u_k, explicit.u_k)
+    with pytest.raises(fl.SimulationError, match="diverged"):
+        fl.simulate_with_sensors(plant, cm, fl.SMCDE(cm, boundary=0.05), rig, 5.0, x0, d,
+                                 velocity="observer")                  # diverges at 2.1 s
+
+
+def test_both_observers_take_the_process_noise_per_second():
+    """One unit, N^2 m^2/s: the one-mode observer's process noise is q_d delta Gamma Gamma' (the
+    variance per sample of white torque noise of intensity q_d through the hold), as the
+    RigObserver's is q_d delta on its disturbance state; it was q_d Gamma Gamma' (per sample)."""
+    p = fl.load_parameters("table1_calibrated")
+    plant, cm = fl.arm_model(p, 1), fl.control_model(p)
+    spec = fl.SensorSpec(encoder_counts=0, filter_cutoff_hz=None, strain_noise=1e-8)
+    gain = lambda q, delta: fl.SensorChain(plant, cm, spec, delta, disturbance_intensity=q).obs[3]
+    # the steady-state Kalman gain depends on Q only: q_d = 0.2 N^2 m^2/s at 0.5 ms is the same
+    # per-sample variance as 0.1 at 1 ms only in the per-second unit; check it on the gain's
+    # own definition, a Kalman filter designed by hand with Q = q_d delta Gamma Gamma'
+    from flexarm_lib.sensors import _kalman_gain
+    for q, delta in ((0.1, 1e-3), (10.0, 2e-3)):
+        chain = fl.SensorChain(plant, cm, spec, delta, disturbance_intensity=q)
+        Phi, Gam, C, M = chain.obs
+        R = np.diag([max(chain.resolution**2 / 12, 1e-14) + chain.slope1**2 * (1e-8 / chain.strain_per_q1) ** 2,
+                     (1e-8 / chain.strain_per_q1) ** 2])
+        Q = q * delta * np.outer(Gam, Gam) + 1e-14 * np.eye(4)
+        np.testing.assert_allclose(M, _kalman_gain(Phi, C, Q, R), rtol=1e-9)
+    assert not np.allclose(gain(0.1, 1e-3), gain(10.0, 1e-3))          # q_d matters
