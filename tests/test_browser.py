@@ -68,6 +68,11 @@ def _wait_http(url, proc, timeout=90):
     pytest.fail(f"{url} did not answer within {timeout} s")
 
 
+class _Url(str):
+    """The server's address, carrying its process (``url.proc``) for the tests that count its
+    kernels."""
+
+
 @contextmanager
 def _server(cmd, url_path, log_dir, env_extra=None):
     port = _free_port()
@@ -76,7 +81,8 @@ def _server(cmd, url_path, log_dir, env_extra=None):
     log = open(log_dir / f"server-{port}.log", "w")
     proc = subprocess.Popen([*cmd, f"--port={port}"], cwd=ROOT, env=env, stdout=log,
                             stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}/"
+    url = _Url(f"http://127.0.0.1:{port}/")
+    url.proc = proc
     try:
         _wait_http(url + url_path, proc)
         yield url
@@ -89,9 +95,9 @@ def _server(cmd, url_path, log_dir, env_extra=None):
         log.close()
 
 
-def _voila(log_dir, preheat=True):
+def _voila(log_dir, preheat=True, extra=()):
     """The explorer page as ``make app`` serves it (voila.json in the repository root)."""
-    cmd = [str(Path(sys.executable).with_name("voila")), "app/explorer.ipynb"]
+    cmd = [str(Path(sys.executable).with_name("voila")), "app/explorer.ipynb", *extra]
     if not preheat:
         cmd.append("--VoilaConfiguration.preheat_kernel=False")
     return _server(cmd, "", log_dir)
@@ -221,6 +227,73 @@ def test_preheated_page_shows_sooner_than_a_cold_one(browser, tmp_path):
         {k: [round(v, 2) for v in vs] for k, vs in times.items()}, indent=1))
     print(f"time to first render: cold {times['cold']}, preheated {times['preheated']}")
     assert hot < 0.7 * cold, times
+
+
+# ------------------------------------------------------------------ a class of students
+def _kernels(proc):
+    """The kernel processes of a server: (count, their resident memory in bytes)."""
+    import psutil
+    n = rss = 0
+    for k in psutil.Process(proc.pid).children(recursive=True):
+        try:                                      # a culled kernel may be gone or a zombie
+            if "ipykernel" in " ".join(k.cmdline()) and k.status() != psutil.STATUS_ZOMBIE:
+                n, rss = n + 1, rss + k.memory_info().rss
+        except psutil.Error:
+            pass
+    return n, rss
+
+
+def _wait_kernels(proc, at_most, timeout):
+    """Wait until the server holds at most ``at_most`` kernels; returns (count, rss)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        n, rss = _kernels(proc)
+        if n <= at_most or time.monotonic() > deadline:
+            return n, rss
+        time.sleep(1.0)
+
+
+def test_page_loads_do_not_pile_up_kernels(browser, tmp_path):
+    """Issue 24 item 1: every page load left a kernel (20 loads: 21 kernels, 3.8 GB, none freed
+    by closing the tab). voila.json culls kernels idle and disconnected (the preheated pool is
+    exempt, and a kernel just out of the pool gets a whole timeout to be connected); here with a
+    short timeout given on the command line so that the test waits seconds, not the shipped two
+    minutes (test_app_config checks the shipped values). Loads in Chromium
+    (pages closed, as tabs are) and without JavaScript (as curl, never connected): the kernels
+    come back to the pool's one, a connected page keeps its kernel, and a page after the
+    culling still renders from the pool."""
+    loads = 6
+    cull = ["--MappingKernelManager.cull_idle_timeout=20", "--MappingKernelManager.cull_interval=2"]
+    with _voila(tmp_path, extra=cull) as url:
+        proc = url.proc
+        _wait_kernels(proc, 1, 60)
+        keep = _recording_page(browser)                       # a student who stays
+        keep.goto(url, timeout=90_000)
+        keep.wait_for_selector(".flexarm-metrics-box table", timeout=90_000)
+        peak = 0
+        for _ in range(loads):
+            page = _recording_page(browser)
+            page.goto(url, timeout=90_000)
+            page.wait_for_selector("img.flexarm-figure[src]", timeout=90_000)
+            page.close()
+            with urllib.request.urlopen(url, timeout=90) as r:     # a load without JavaScript
+                assert r.status == 200
+            peak = max(peak, _kernels(proc)[0])
+        # the pool's kernel and the connected student's: every other one is culled
+        n, rss = _wait_kernels(proc, 2, 120)
+        assert n <= 2, f"{n} kernels left after {2 * loads} loads (peak {peak})"
+        assert rss < 1.0e9, f"kernels hold {rss / 1e6:.0f} MB"
+        # the student who stayed still has a working kernel, long after the culling timeout
+        metrics0 = keep.inner_text(".flexarm-metrics-box")
+        _set_slider(keep, "flexarm-delta-ms", "4")
+        assert _wait_change(keep, ".flexarm-metrics-box", metrics0) != metrics0
+        keep.close()
+        # and a new page renders (from the pool, which the culler leaves alone)
+        assert _first_render(browser, url) > 0
+        (ROOT / "out").mkdir(exist_ok=True)
+        (ROOT / "out" / "browser-kernels.json").write_text(json.dumps(
+            {"loads": 2 * loads, "peak_kernels": peak, "kernels_after": n,
+             "kernel_rss_mb_after": round(rss / 1e6)}, indent=1))
 
 
 # ------------------------------------------------------------------ JupyterLab, as make lab serves it
