@@ -13,7 +13,8 @@ export MPLBACKEND := Agg
 NBVAL_COMMON = -q --nbval --nbval-current-env -p no:cacheprovider notebooks
 NBVAL_ARGS = $(NBVAL_COMMON) --nbval-sanitize-with tests/nbval_sanitize.cfg
 
-.PHONY: setup lab test unit lint nbval notebooks bench app clean lock test-oldest site slides handout test-binder
+.PHONY: setup lab test unit lint nbval notebooks bench app clean lock test-oldest site slides handout test-binder \
+	assignments test-assignments
 
 setup: $(STAMP)
 
@@ -57,6 +58,15 @@ slides: $(STAMP)
 handout: $(STAMP)
 	$(BIN)/python tools/publish.py handout
 
+## The graded edition (nbgrader, tools/assignments.py): the instructor's sources and the students'
+## releases of notebooks 01-07 in out/assignments/. test-assignments also grades two submissions
+## of each (the solutions: full marks; the untouched release: zero), which runs every notebook twice.
+assignments: $(STAMP)
+	$(BIN)/python tools/assignments.py
+
+test-assignments: $(STAMP)
+	FLEXARM_AUTOGRADE=1 $(BIN)/python -m pytest -q tests/test_assignments.py
+
 ## What repo2docker (BinderHub, a JupyterHub image) does with binder/, in a fresh environment
 ## .venv-binder, then nbval there: the class launch builds and runs the course.
 BINDER := .venv-binder
@@ -87,10 +97,15 @@ nbval: $(STAMP)
 
 ## Re-execute every notebook in place (after a library change), top to bottom.
 ## No widget state is stored: an explorer shows a still and a "run the notebook" line until run.
+## tools/tidy_notebooks.py then drops the execution timestamps (diff noise), tools/folding.py
+## folds the answers of predict exercises, tools/slides.py writes the slide metadata.
 notebooks: $(STAMP)
 	cd notebooks && for nb in *.ipynb; do \
 		../$(BIN)/jupyter nbconvert --to notebook --execute --inplace \
 		--ExecutePreprocessor.store_widget_state=False "$$nb" || exit 1; done
+	$(BIN)/python tools/tidy_notebooks.py notebooks/*.ipynb
+	$(BIN)/python tools/folding.py notebooks/[0-9][0-9]_*.ipynb
+	$(BIN)/python tools/slides.py notebooks/[0-9][0-9]_*.ipynb
 
 ## Speed ratios against baselines (see benchmarks/bench.py; --full for all 1024 single runs).
 bench: $(STAMP)
@@ -122,7 +137,4 @@ test-oldest:
 	$(OLDEST)/bin/python -m pip install --quiet --no-deps -e .
 	$(OLDEST)/bin/python -m pip list --format=freeze | grep -i -E "^($$(sed 's/==.*//' $(OLDEST)/oldest.txt | paste -sd'|'))=="
 	$(OLDEST)/bin/python -m pytest tests -q --deselect tests/test_browser.py --deselect tests/test_publish.py
-	# quantised-encoder runs are one realisation of the rounding: their digits hold on the lock
-	# file's builds only (tests/nbval_sanitize_builds.cfg, notebook 07)
-	cat tests/nbval_sanitize.cfg tests/nbval_sanitize_builds.cfg > $(OLDEST)/nbval_sanitize.cfg
-	$(OLDEST)/bin/python -m pytest $(NBVAL_COMMON) --nbval-sanitize-with $(OLDEST)/nbval_sanitize.cfg
+	$(OLDEST)/bin/python -m pytest $(NBVAL_ARGS)

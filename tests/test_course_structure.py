@@ -5,6 +5,7 @@ notebooks/."""
 import json
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -133,3 +134,102 @@ def test_every_module_declares_its_public_names():
         assert all(hasattr(module, n) for n in module.__all__), path.name
         if path.stem != "__main__":
             assert defined <= set(module.__all__), (path.name, defined - set(module.__all__))
+
+
+def _markdown_lines(path):
+    for i, cell in enumerate(cells(path)):
+        if cell["cell_type"] == "markdown":
+            yield i, source(cell).split("\n")
+
+
+def math_faults(path):
+    """Two ways a formula turns into raw TeX on the site, the slides and the PDFs (markdown reads
+    it before MathJax does): a line inside inline math that begins with '+ ', '- ' or '* ' (a list
+    item), and a display block '$$' glued to the line above (it stays inside the paragraph)."""
+    found = []
+    for i, lines in _markdown_lines(path):
+        dollars = 0
+        for j, line in enumerate(lines):
+            if dollars % 2 == 1 and re.match(r"\s*[-+*] ", line):
+                found.append(f"cell {i} line {j + 1}: starts a list item inside inline math")
+            above = lines[j - 1].strip() if j else ""
+            if line.strip().startswith("$$") and above and not above.endswith("$$"):
+                found.append(f"cell {i} line {j + 1}: display math with no blank line above")
+            dollars += line.replace("$$", "").count("$")
+    return found
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_math_survives_markdown(path):
+    assert math_faults(path) == []
+
+
+def test_math_rules_find_the_faults():
+    """The rule above, on the two faults it is there for (so that it can fail)."""
+    import tempfile
+    bad = {"cells": [{"cell_type": "markdown", "metadata": {}, "source":
+                      "text $a\n+ b$ and\nthen\n$$x$$\n"}]}
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "99_bad.ipynb"
+        path.write_text(json.dumps(bad))
+        found = math_faults(path)
+    assert len(found) == 2 and "line 2: starts a list item" in found[0] and "line 4: display" in found[1]
+
+
+def test_notebooks_are_tidy():
+    """Stored notebooks carry no execution timestamps (make notebooks runs tools/tidy_notebooks.py)."""
+    out = subprocess.run([sys.executable, str(ROOT / "tools" / "tidy_notebooks.py"), "--check",
+                          *map(str, NOTEBOOKS), str(ROOT / "app" / "explorer.ipynb")],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout
+
+
+def _predict_answers(path):
+    """(exercise, answer cell) of every predict exercise, found here by its heading: the answer is
+    the first code cell after the heading."""
+    cs = cells(path)
+    for i, cell in enumerate(cs):
+        if cell["cell_type"] == "markdown":
+            for m in EXERCISE.finditer(source(cell)):
+                if m.group(3) == "predict then run":
+                    yield f"{m.group(1)}.{m.group(2)}", next(c for c in cs[i + 1:] if c["cell_type"] == "code")
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_predict_answers_are_folded(path):
+    """A student predicts before the answer shows: its output is folded in JupyterLab, on the
+    site (hide-output) and in the deck (a sub-slide of its own); the output is still stored, so
+    nbval checks it."""
+    for number, cell in _predict_answers(path):
+        meta = cell["metadata"]
+        assert cell["outputs"], number
+        assert meta.get("jupyter", {}).get("outputs_hidden") is True, f"{number}: open in JupyterLab"
+        assert "hide-output" in meta.get("tags", []), f"{number}: open on the site and in the handout"
+        assert meta.get("slideshow", {}).get("slide_type") == "subslide", f"{number}: on the question's slide"
+
+
+def test_course_has_predict_exercises():
+    assert sum(1 for p in NOTEBOOKS for _ in _predict_answers(p)) >= 7
+
+
+@pytest.mark.parametrize("tool", ["folding.py", "slides.py"])
+def test_notebook_metadata_follows_the_rules(tool):
+    """The folding and slide metadata are what the tools' rules give (make notebooks writes them):
+    a hand edit or a new cell without them fails here."""
+    out = subprocess.run([sys.executable, str(ROOT / "tools" / tool), "--check", *map(str, NOTEBOOKS)],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+@pytest.mark.parametrize("tool,key", [("folding.py", "jupyter"), ("slides.py", "slideshow")])
+def test_metadata_check_finds_a_hand_edit(tmp_path, tool, key):
+    nb = json.loads(NOTEBOOKS[3].read_text(encoding="utf-8"))
+    answers = [c for c in nb["cells"] if c["metadata"].get("jupyter", {}).get("outputs_hidden")]
+    answers[0]["metadata"].pop(key)
+    path = tmp_path / NOTEBOOKS[3].name
+    path.write_text(json.dumps(nb, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+    check = [sys.executable, str(ROOT / "tools" / tool), "--check", str(path)]
+    assert subprocess.run(check, capture_output=True).returncode == 1
+    subprocess.run([sys.executable, str(ROOT / "tools" / tool), str(path)], check=True)
+    assert subprocess.run(check, capture_output=True).returncode == 0
+    assert json.loads(path.read_text(encoding="utf-8")) == json.loads(NOTEBOOKS[3].read_text(encoding="utf-8"))
