@@ -42,7 +42,8 @@ from .progress import Progress
 from .scenarios import Scenario, get_scenario
 from .simulator import DIVERGENCE_LIMIT, augmented, zoh
 
-__all__ = ["BATCH_METRICS", "SWEEP_METRICS", "DISTURBANCE_AXES", "SweepError", "BatchResult",
+__all__ = ["BATCH_METRICS", "SWEEP_METRICS", "DISTURBANCE_AXES", "SweepError", "BatchKeyError",
+           "BatchAttributeError", "BatchResult",
            "SweepResult", "WindowAccumulator", "run_batch", "sweep"]
 
 #: metrics of every batch case, each an array over the grid

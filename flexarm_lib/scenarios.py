@@ -17,7 +17,8 @@ from .models import arm_model, control_model
 from .parameters import DATA_DIR, load_parameters
 from .simulator import simulate
 
-__all__ = ["SCENARIO_FILE", "Scenario", "ScenarioError", "scenario_names", "get_scenario",
+__all__ = ["SCENARIO_FILE", "Scenario", "ScenarioError", "UnknownScenarioError",
+           "UnknownScenarioSettingError", "scenario_names", "get_scenario",
            "run_scenario", "operating_points", "disturbance_from_spec"]
 
 SCENARIO_FILE = DATA_DIR / "scenarios.json"
