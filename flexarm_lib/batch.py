@@ -33,7 +33,7 @@ import numbers
 import numpy as np
 import scipy.linalg
 
-from ._checks import check_memory, finite_number
+from ._checks import check_memory, finite_number, integer
 from .controllers import DigitalController
 from .disturbances import Constant, Sine, Step, disturbance_from_spec, period_integrals
 from .exceptions import FlexarmError, MissingAttributeError, UnknownNameError
@@ -464,7 +464,8 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
     _check_controller_settings(base, axes)
     shape = tuple(len(v) for v in axes.values())
     n_cases = int(np.prod(shape))
-    modes = max([base.plant_modes] + [int(v) for v in axes.get("plant_modes", [])])
+    modes = max([base.plant_modes] + [integer("plant_modes", v, 1, 50, SweepError)
+                                      for v in axes.get("plant_modes", [])])
     na_ = 2 * modes + 2 + max(base.disturbance.n_states, 2)
     check_memory(8.0 * n_cases * (na_**2 + (_CHUNK + 2) * (na_ + 4) + 60),
                  f"a batch of {' x '.join(map(str, shape))} = {n_cases} cases",
