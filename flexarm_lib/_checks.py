@@ -8,7 +8,8 @@ import os
 
 from .exceptions import FlexarmError, SizeError
 
-__all__ = ["DEFAULT_MEMORY_LIMIT", "finite_number", "integer", "memory_limit",
+__all__ = ["DEFAULT_MEMORY_LIMIT", "finite_number", "integer", "memory_limit", "real_array",
+           "choice", "instance", "freeze_arrays",
            "check_memory"]
 
 #: default memory budget of one run or sweep [bytes]; FLEXARM_MEMORY_LIMIT_GB overrides it
@@ -58,9 +59,15 @@ def memory_limit() -> float:
     if raw is None:
         return DEFAULT_MEMORY_LIMIT
     try:
-        return float(raw) * 1e9
+        gb = float(raw)
     except ValueError:
-        raise SizeError(f"FLEXARM_MEMORY_LIMIT_GB must be a number of gigabytes, got {raw!r}") from None
+        gb = math.nan
+    if not (math.isfinite(gb) and gb > 0):
+        # NaN, inf, 0 or a negative would switch every size check off (or refuse everything)
+        raise SizeError(f"the environment variable FLEXARM_MEMORY_LIMIT_GB must be a positive, "
+                        f"finite number of gigabytes (e.g. 4), got {raw!r}; unset it for the "
+                        f"default {DEFAULT_MEMORY_LIMIT / 1e9:g} GB")
+    return gb * 1e9
 
 
 def check_memory(needed: float, what: str, knobs: str) -> None:
@@ -71,3 +78,72 @@ def check_memory(needed: float, what: str, knobs: str) -> None:
             f"{what} would need about {needed / 1e9:.2g} GB, more than the {limit / 1e9:.3g} GB "
             f"allowed: {knobs}. (Raise the limit with the environment variable "
             f"FLEXARM_MEMORY_LIMIT_GB if this machine has the memory.)")
+
+
+def freeze_arrays(obj) -> None:
+    """Replace every ndarray field of a frozen dataclass by a read-only copy.
+
+    Models are shared: the scenarios' cache hands the same plant to every run, so an in-place
+    change such as ``plant.A[3, 2] *= 4`` would silently alter every later run in the process.
+    Read-only arrays make that a ``ValueError: assignment destination is read-only`` at the
+    line that tries; ``model.A.copy()`` gives a writable array to experiment with.
+    """
+    import dataclasses
+
+    import numpy as np
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        if isinstance(v, np.ndarray):
+            v = v.copy()
+            v.setflags(write=False)
+            object.__setattr__(obj, f.name, v)
+
+
+def real_array(name: str, value, error: type[Exception] = FlexarmError, *, positive: bool = False,
+               nonnegative: bool = False, unit: str = "", ndim: int | None = None,
+               nonempty: bool = False):
+    """``value`` as a float ndarray of finite real numbers, or ``error`` naming the parameter.
+
+    Strings, booleans, None, ragged nesting and non-numbers are refused (numpy would turn
+    ``"a"`` into a ValueError from deep inside and ``None`` into NaN); ``ndim`` limits the
+    dimensions (a scalar counts as 0-d, and ndim=1 accepts it as a 1-element axis).
+    """
+    import numpy as np
+    u = f" {unit}" if unit else ""
+    bad = value is None or isinstance(value, (str, bytes, bool, dict, set, np.bool_))
+    if not bad:
+        try:
+            arr = np.asarray(value)
+        except (TypeError, ValueError):
+            bad = True
+        else:
+            bad = arr.dtype.kind not in "iuf"
+    if bad:
+        raise error(f"'{name}' must be a real number or an array of them{u}, got {value!r}")
+    arr = arr.astype(float)
+    if ndim is not None and arr.ndim > ndim:
+        raise error(f"'{name}' must have at most {ndim} dimension(s), got shape {arr.shape}")
+    if nonempty and arr.size == 0:
+        raise error(f"'{name}' needs at least one value")
+    if not np.all(np.isfinite(arr)):
+        raise error(f"'{name}' must be finite{u}, got {value!r}")
+    if positive and np.any(arr <= 0):
+        raise error(f"'{name}' must be > 0{u}, got {value!r}")
+    if nonnegative and np.any(arr < 0):
+        raise error(f"'{name}' must be >= 0{u}, got {value!r}")
+    return arr
+
+
+def choice(name: str, value, options, error: type[Exception] = FlexarmError):
+    """``value`` if it is one of ``options`` (compared as strings), else ``error`` listing them."""
+    opts = list(options)
+    if not isinstance(value, str) or value not in opts:
+        raise error(f"'{name}' must be one of {', '.join(map(repr, opts))}, got {value!r}")
+    return value
+
+
+def instance(name: str, value, cls: type, error: type[Exception] = FlexarmError, hint: str = ""):
+    """``value`` if it is a ``cls``, else ``error`` saying what was expected."""
+    if not isinstance(value, cls):
+        raise error(f"'{name}' must be {hint or 'a ' + cls.__name__}, got {value!r}")
+    return value

@@ -27,7 +27,8 @@ CASES = [
 def test_single_run_and_batch_agree_on_every_metric(name, settings):
     sc = fl.get_scenario(name, **settings)
     single = fl.run_scenario(name, **settings).metrics(window=sc.window)
-    batch = fl.run_batch(name, {"delta": [sc.delta]}, **settings)
+    fixed = {k: v for k, v in settings.items() if k != "delta"}      # delta is the batch's axis
+    batch = fl.run_batch(name, {"delta": [sc.delta]}, **fixed)
     assert tuple(single) == METRICS
     assert tuple(batch.metrics) == METRICS
     for metric in METRICS:
