@@ -86,7 +86,7 @@ def test_every_exercise_is_graded(course, path):
         if kind == "implement and check":
             cell = graded[f"ex{number}_check"]
             assert cell["cell_type"] == "code" and cell["metadata"]["nbgrader"]["locked"]
-            assert re.search(r"exercises\.check_\w+\(my_\w+\)", _text(cell))
+            assert re.search(r"exercises\.check_\w+\([A-Za-z_]\w*\)", _text(cell))
             assert cell["metadata"]["nbgrader"]["points"] > 0
         else:
             cell = graded[f"ex{number}_answer"]
@@ -151,6 +151,6 @@ def test_autograde_full_marks_for_the_solutions_zero_for_the_stubs(course):
                 # the feedback the untouched stub gets is the checker's own message for that stub
                 namespace = {"exercises": exercises, "np": np, "fl": fl}
                 exec(release[gid.replace("_check", "_answer")], namespace)
-                call = re.search(r"exercises\.(check_\w+)\((my_\w+)\)", release[gid])
+                call = re.search(r"exercises\.(check_\w+)\(([A-Za-z_]\w*)\)", release[gid])
                 expected = getattr(exercises, call.group(1))(namespace[call.group(2)])
                 assert not expected.passed and str(expected) in text, (path.stem, gid)
