@@ -306,6 +306,28 @@ def test_student_handout_gives_no_answer_away(built):
     assert probes >= 7
 
 
+def _code_and_output_letters(stem):
+    """The letters of every code cell's source and printed output of a notebook, joined: text a
+    PDF prints verbatim (TeX in a matplotlib label is code, not a formula)."""
+    import json
+    cells = json.loads((ROOT / "notebooks" / f"{stem}.ipynb").read_text())["cells"]
+    return "".join(_letters("".join(c["source"])) + "".join(_letters("".join(o.get("text", "")))
+                                                             for o in c.get("outputs", []))
+                   for c in cells if c["cell_type"] == "code")
+
+
+def test_no_raw_tex_in_the_handouts(built):
+    """pdftotext of every PDF of both editions: no TeX outside code, i.e. every formula typeset."""
+    _need(shutil.which("pdftotext") is not None, "pdftotext (poppler-utils) is not installed")
+    for stem in NOTEBOOKS:
+        code = _code_and_output_letters(stem)
+        for edition in publish.EDITIONS:
+            text = subprocess.run(["pdftotext", str(built["handout"] / edition / f"{stem}.pdf"), "-"],
+                                  capture_output=True, text=True, check=True).stdout
+            prose = [ln for ln in text.splitlines() if _letters(ln) and _letters(ln) not in code]
+            assert _raw_tex("\n".join(prose)) == [], (edition, stem)
+
+
 def test_printed_code_and_tables_fit_the_page(built, page):
     """In print media (the handout's rules) no code block, output or table is wider than its box."""
     page.set_viewport_size({"width": 794, "height": 1123})        # A4 at 96 dpi
