@@ -19,13 +19,26 @@ html:
   use_edit_page_button: false
   use_download_button: false
   home_page_in_navbar: true
+  # both licences on every page (LICENSE, LICENSE-content)
+  extra_footer: >-
+    <p>Course text and figures: <a href="https://creativecommons.org/licenses/by/4.0/">CC BY 4.0</a>;
+    code (flexarm_lib, tools, the notebooks' code cells):
+    <a href="https://opensource.org/license/bsd-3-clause">BSD-3-Clause</a>.
+    Cite as in the repository's CITATION.cff.</p>
 
+# make site REPO_URL=https://github.com/OWNER/REPO [HUB_URL=https://hub.example.edu]
+# [BINDER_URL=...] [REPO_BRANCH=main] fills these in (tools/publish.py): a Binder and a JupyterHub
+# (nbgitpuller) launch button on every notebook page. Without REPO_URL there are none.
 launch_buttons:
   notebook_interface: "jupyterlab"
-  binderhub_url: ""          # make site REPO_URL=... sets a Binder launch button on every page
+  binderhub_url: ""
+  jupyterhub_url: ""
   thebe: false
 
 sphinx:
+  # merge sphinx.config into the settings Jupyter Book derives (html_theme_options below would
+  # otherwise replace the launch buttons, the repository and the footer: no launch button)
+  recursive_update: true
   config:
     # every asset comes from the site's own folder: MathJax 3 from npm (book/package-lock.json)
     mathjax_path: "../mathjax/tex-chtml.js"     # relative to _static/: the copy at the site root
@@ -34,6 +47,7 @@ sphinx:
     nb_ipywidgets_js: {}
     nb_mime_priority_overrides:
       - ["html", "application/vnd.jupyter.widget-view+json", null]
+    # merged into the theme options derived from launch_buttons, repository and html (above)
     html_theme_options:
       navigation_with_keys: false
     suppress_warnings: ["myst.header", "mystnb.unknown_mime_type"]

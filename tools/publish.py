@@ -8,7 +8,8 @@ Every JavaScript asset comes from npm packages pinned in book/package-lock.json 
 ``npm ci`` into book/node_modules) and is copied next to the pages that use it; nothing is
 fetched from a CDN when the pages are opened. The notebooks are published as committed:
 executed, with the outputs nbval checks. ``make site``, ``make slides`` and ``make handout`` call
-this script; set REPO_URL (a public repository URL) to put Binder launch buttons on the site.
+this script; set REPO_URL (a public repository URL), and HUB_URL for a JupyterHub, to put launch buttons
+on the site.
 """
 from __future__ import annotations
 
@@ -58,7 +59,48 @@ def _size(path: Path) -> str:
 
 
 # ------------------------------------------------------------------------------------- site
-def site(out: Path = OUT / "site") -> Path:
+def launch_settings(repo_url: str | None = None, hub_url: str | None = None) -> dict:
+    """Where the launch buttons point: REPO_URL (a public GitHub repository), REPO_BRANCH
+    (default main), BINDER_URL (default https://mybinder.org) and HUB_URL (a JupyterHub with
+    nbgitpuller; no JupyterHub button without it), from the arguments or the environment."""
+    env = os.environ
+    repo = (repo_url if repo_url is not None else env.get("REPO_URL", "")).strip().rstrip("/")
+    hub = (hub_url if hub_url is not None else env.get("HUB_URL", "")).strip().rstrip("/")
+    if repo and not re.fullmatch(r"https://github\.com/[\w.-]+/[\w.-]+", repo):
+        raise PublishError(f"REPO_URL must be a GitHub repository, https://github.com/OWNER/REPO; got {repo!r}")
+    if hub and not re.fullmatch(r"https?://[^\s/]+(/[^\s]*)?", hub):
+        raise PublishError(f"HUB_URL must be a JupyterHub address, https://hub.example.edu; got {hub!r}")
+    if hub and not repo:
+        raise PublishError("HUB_URL needs REPO_URL too: nbgitpuller pulls the course from that repository")
+    return {"repo": repo, "hub": hub, "branch": env.get("REPO_BRANCH", "").strip() or "main",
+            "binder": env.get("BINDER_URL", "").strip().rstrip("/") or "https://mybinder.org"}
+
+
+def site_config(path: Path, repo_url: str | None = None, hub_url: str | None = None) -> Path:
+    """book/_config.yml with the launch settings of :func:`launch_settings` filled in, written to
+    ``path``. The book's ``sphinx.config.html_theme_options`` are merged into the options Jupyter
+    Book derives from ``launch_buttons``, ``repository`` and ``html`` because the book sets
+    ``sphinx.recursive_update`` (without it they would replace them: no launch button, no footer).
+    """
+    import yaml
+
+    cfg = yaml.safe_load((BOOK / "_config.yml").read_text(encoding="utf-8"))
+    if cfg.get("sphinx", {}).get("recursive_update") is not True:
+        raise PublishError("book/_config.yml: sphinx.recursive_update must be true, or its "
+                           "html_theme_options replace the launch buttons and the footer")
+    launch = launch_settings(repo_url, hub_url)
+    if launch["repo"]:
+        cfg["launch_buttons"]["binderhub_url"] = launch["binder"]
+        cfg["launch_buttons"]["jupyterhub_url"] = launch["hub"]
+        cfg["repository"] = {"url": launch["repo"], "branch": launch["branch"], "path_to_book": ""}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False), encoding="utf-8")
+    return path
+
+
+def site(out: Path = OUT / "site", repo_url: str | None = None, hub_url: str | None = None) -> Path:
+    """The static site in ``out``; launch buttons when a repository is given (see
+    :func:`launch_settings`)."""
     t0 = time.monotonic()
     npm_assets()
     assets = OUT / "site-assets"
@@ -66,13 +108,7 @@ def site(out: Path = OUT / "site") -> Path:
     mj = NODE / "mathjax" / "es5"                      # MathJax 3: one component and its fonts
     _copy(mj / "tex-chtml.js", assets / "mathjax" / "tex-chtml.js")
     _copy(mj / "output" / "chtml" / "fonts" / "woff-v2", assets / "mathjax" / "output" / "chtml" / "fonts" / "woff-v2")
-    config = BOOK / "_config.yml"
-    repo = os.environ.get("REPO_URL", "").strip()
-    if repo:                                           # launch buttons only for a real repository
-        text = config.read_text().replace('binderhub_url: ""', 'binderhub_url: "https://mybinder.org"')
-        text += f"\nrepository:\n  url: {repo}\n  branch: main\n"
-        config = OUT / "site-config.yml"
-        config.write_text(text)
+    config = site_config(OUT / "site-config.yml", repo_url, hub_url)
     build = OUT / "site-build"
     shutil.rmtree(build, ignore_errors=True)
     jb = Path(sys.executable).with_name("jupyter-book")
