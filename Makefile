@@ -13,7 +13,8 @@ export MPLBACKEND := Agg
 NBVAL_COMMON = -q --nbval --nbval-current-env -p no:cacheprovider notebooks
 NBVAL_ARGS = $(NBVAL_COMMON) --nbval-sanitize-with tests/nbval_sanitize.cfg
 
-.PHONY: setup lab test unit lint nbval notebooks bench app clean lock test-oldest site slides handout test-binder
+.PHONY: setup lab test unit lint nbval notebooks bench app clean lock lock-course test-oldest site slides handout \
+	test-binder test-install
 
 setup: $(STAMP)
 
@@ -58,14 +59,41 @@ handout: $(STAMP)
 	$(BIN)/python tools/publish.py handout
 
 ## What repo2docker (BinderHub, a JupyterHub image) does with binder/, in a fresh environment
-## .venv-binder, then nbval there: the class launch builds and runs the course.
+## .venv-binder: the course lock (binder/requirements.txt), then postBuild's `pip install .`; the
+## environment must hold exactly that lock plus the library, which must load every parameter set
+## and run every scenario from outside the repository (tools/check_install.py); then nbval there
+## (pytest and nbval added at the development lock's versions for the test only).
 BINDER := .venv-binder
 test-binder:
 	rm -rf $(BINDER) && $(PYTHON) -m venv $(BINDER)
 	$(BINDER)/bin/python -m pip install --quiet --upgrade pip
 	cd binder && ../$(BINDER)/bin/python -m pip install --quiet -r requirements.txt
 	PATH=$(CURDIR)/$(BINDER)/bin:$$PATH bash binder/postBuild
+	tmp=$$(mktemp -d) && cd $$tmp && $(CURDIR)/$(BINDER)/bin/python $(CURDIR)/tools/check_install.py \
+		$(CURDIR) --lock $(CURDIR)/binder/requirements.txt; rc=$$?; rm -rf $$tmp; exit $$rc
+	$(BINDER)/bin/python -m pip install --quiet -c requirements.lock pytest nbval
 	$(BINDER)/bin/python -m pytest $(NBVAL_ARGS)
+
+## `pip install .` alone (not editable; its dependencies at the lock's versions) into a fresh
+## environment .venv-install, as a hub administrator adds the library to an existing image;
+## then, from a temporary folder outside the repository, every parameter set and scenario.
+INSTALL := .venv-install
+test-install:
+	rm -rf $(INSTALL) && $(PYTHON) -m venv $(INSTALL)
+	$(INSTALL)/bin/python -m pip install --quiet --upgrade pip
+	$(INSTALL)/bin/python -m pip install --quiet -c requirements.lock .
+	tmp=$$(mktemp -d) && cd $$tmp && $(CURDIR)/$(INSTALL)/bin/python $(CURDIR)/tools/check_install.py \
+		$(CURDIR); rc=$$?; rm -rf $$tmp; exit $$rc
+
+## Refresh the course lock binder/requirements.txt from requirements.lock (after `make lock`):
+## the student's packages and what they need, at the development lock's versions.
+COURSE_PACKAGES := numpy scipy control matplotlib ipywidgets ipykernel jupyterlab jupyterlab-rise voila nbgitpuller
+lock-course:
+	rm -rf .venv-lock && $(PYTHON) -m venv .venv-lock
+	.venv-lock/bin/python -m pip install --quiet --upgrade pip
+	.venv-lock/bin/python -m pip install --quiet -c requirements.lock $(COURSE_PACKAGES)
+	{ grep '^#' binder/requirements.txt; .venv-lock/bin/python -m pip freeze; } > .venv-lock/course.txt
+	mv .venv-lock/course.txt binder/requirements.txt && rm -rf .venv-lock
 
 ## Every test: the lint (ruff, configured in pyproject.toml), the library's docstring examples
 ## (doctests), library unit and property tests, then the notebooks against their stored outputs.
@@ -97,7 +125,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench.py $(BENCH_ARGS)
 
 clean:
-	rm -rf $(VENV) $(OLDEST) $(BINDER) out .pytest_cache book/node_modules
+	rm -rf $(VENV) $(OLDEST) $(BINDER) $(INSTALL) build out .pytest_cache book/node_modules
 
 ## Refresh requirements.lock: a fresh environment from the ranges of requirements.txt, frozen.
 ## Run it on purpose (a new semester), re-run `make test`, and commit the lock with the outputs.

@@ -1,6 +1,7 @@
 """Physical parameters of the hub-beam arm (the paper's Table 1), loaded and validated.
 
-Every parameter set lives in ``data/<name>.json``; each entry carries its value, its SI unit and
+Every parameter set lives in ``data/<name>.json`` (installed with the package as
+``flexarm_lib/data``, see :data:`DATA_DIR`); each entry carries its value, its SI unit and
 its source. :func:`load_parameters` checks all of them and returns a frozen
 :class:`ArmParameters`. A copy made with :func:`dataclasses.replace` is validated again, so an
 invalid arm cannot exist in memory.
@@ -10,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +21,24 @@ from .exceptions import FlexarmError
 __all__ = ["DATA_DIR", "FIELDS", "ParameterError", "PLAUSIBLE", "ArmParameters",
            "available_parameter_sets", "load_parameters", "load_controller_settings"]
 
-DATA_DIR = Path(__file__).resolve().parent.parent / "data"
+
+
+def _data_dir() -> Path:
+    """Where the shipped parameter sets and scenarios are.
+
+    An installed package (``pip install .``, not editable) carries them as the package folder
+    ``flexarm_lib/data`` (pyproject.toml maps the repository's ``data/`` there), found with
+    :mod:`importlib.resources` wherever Python runs; a source checkout or an editable install
+    has no such folder and reads ``data/`` beside the package, the one copy in the repository.
+    """
+    shipped = resources.files(__package__).joinpath("data")
+    if shipped.is_dir():
+        return Path(str(shipped)).resolve()
+    return Path(__file__).resolve().parent.parent / "data"
+
+
+#: folder of the shipped JSON files: ``flexarm_lib/data`` when installed, else the repository's ``data/``
+DATA_DIR = _data_dir()
 
 #: field name -> (SI unit expected in the JSON file, plain description)
 FIELDS: dict[str, tuple[str, str]] = {

@@ -5,13 +5,14 @@ Needs npm (for the pinned JavaScript, once), Chromium and, for the handout's fir
 poppler's pdftoppm; each missing tool skips the tests that need it, and says so, unless
 FLEXARM_REQUIRE_BROWSER=1 (CI), where a missing tool is a failure.
 """
+import html
 import os
 import re
 import shutil
 import subprocess
 import sys
 from pathlib import Path
-from urllib.parse import urlparse
+from urllib.parse import parse_qs, urlparse
 
 import pytest
 
@@ -21,6 +22,8 @@ import publish  # noqa: E402
 
 REQUIRED = os.environ.get("FLEXARM_REQUIRE_BROWSER") == "1"
 NOTEBOOKS = [p.stem for p in publish.NOTEBOOKS]
+# the site is built as `make site REPO_URL=... HUB_URL=...` builds it: with launch buttons
+REPO_URL, HUB_URL = "https://github.com/OWNER/REPO", "https://hub.example.edu"
 
 
 def _need(ok, why):
@@ -37,7 +40,7 @@ def built(tmp_path_factory):
           "npm is not installed (needed once for the pinned MathJax and reveal.js)")
     _need(Path(publish.CHROMIUM).exists(), f"no Chromium at {publish.CHROMIUM}")
     out = tmp_path_factory.mktemp("published")
-    site = publish.site(out / "site")
+    site = publish.site(out / "site", repo_url=REPO_URL, hub_url=HUB_URL)
     slides = publish.slides(out / "slides")
     handout = publish.handout(out / "handout", site_dir=site)
     return {"site": site, "slides": slides, "handout": handout}
@@ -167,3 +170,54 @@ def test_handout_pdfs(built, tmp_path):
     pixels = np.asarray(Image.open(png).convert("L"))
     assert pixels.shape[0] > pixels.shape[1] > 200          # an A4 page, portrait
     assert (pixels < 128).mean() > 0.01, "the first page is blank"
+
+
+def _launch_links(page_html):
+    """The href of every link of the page, unescaped."""
+    return [html.unescape(h) for h in re.findall(r'<a [^>]*href="([^"]+)"', page_html)]
+
+
+def test_every_notebook_page_has_binder_and_jupyterhub_launch_buttons(built):
+    """The URLs follow the documented patterns: Binder's /v2/gh/OWNER/REPO/BRANCH?urlpath=...
+    (mybinder.org docs) and nbgitpuller's /hub/user-redirect/git-pull?repo=&branch=&urlpath=
+    with the repository pulled into a folder named after it (nbgitpuller docs)."""
+    for stem in NOTEBOOKS:
+        page = (built["site"] / "notebooks" / f"{stem}.html").read_text(encoding="utf-8")
+        assert "dropdown-launch-buttons" in page, f"{stem}: no launch menu"
+        links = _launch_links(page)
+        binder = f"https://mybinder.org/v2/gh/OWNER/REPO/main?urlpath=lab/tree/notebooks/{stem}.ipynb"
+        assert binder in links, f"{stem}: no Binder button to {binder}"
+        hub = [urlparse(h) for h in links if h.startswith(HUB_URL)]
+        assert len(hub) == 1, f"{stem}: JupyterHub buttons {hub}"
+        assert hub[0].path == "/hub/user-redirect/git-pull"
+        assert parse_qs(hub[0].query) == {"repo": [REPO_URL], "branch": ["main"],
+                                          "urlpath": [f"lab/tree/REPO/notebooks/{stem}.ipynb"]}
+    # the footer names both licences on every page
+    for page in [built["site"] / "book" / "index.html"] + sorted((built["site"] / "notebooks").glob("*.html")):
+        text = page.read_text(encoding="utf-8")
+        assert "CC BY 4.0" in text and "BSD-3-Clause" in text, f"{page.name}: no licence in the footer"
+
+
+def test_launch_settings_without_a_repository_put_no_button(tmp_path, monkeypatch):
+    import yaml
+    for var in ("REPO_URL", "HUB_URL", "BINDER_URL", "REPO_BRANCH"):
+        monkeypatch.delenv(var, raising=False)
+    cfg = yaml.safe_load(publish.site_config(tmp_path / "c.yml").read_text())
+    assert cfg["launch_buttons"]["binderhub_url"] == "" and "repository" not in cfg
+    monkeypatch.setenv("REPO_URL", REPO_URL)
+    monkeypatch.setenv("HUB_URL", HUB_URL + "/")
+    cfg = yaml.safe_load(publish.site_config(tmp_path / "c.yml").read_text())
+    assert cfg["launch_buttons"]["binderhub_url"] == "https://mybinder.org"
+    assert cfg["launch_buttons"]["jupyterhub_url"] == HUB_URL
+    assert cfg["repository"]["url"] == REPO_URL and cfg["sphinx"]["recursive_update"] is True
+
+
+@pytest.mark.parametrize("repo, hub, says", [
+    ("github.com/OWNER/REPO", "", "REPO_URL must be a GitHub repository"),
+    ("https://gitlab.example/OWNER", "", "REPO_URL must be a GitHub repository"),
+    ("", "https://hub.example.edu", "HUB_URL needs REPO_URL"),
+    (REPO_URL, "hub.example.edu", "HUB_URL must be a JupyterHub address"),
+])
+def test_launch_settings_refuse_what_makes_no_working_link(repo, hub, says):
+    with pytest.raises(publish.PublishError, match=says):
+        publish.launch_settings(repo, hub)
