@@ -1,17 +1,63 @@
 """Figures of the course. Each function draws on a given (or new) Axes and returns the artists
-it made, so that widgets can update them in place."""
+it made, so that widgets can update them in place.
+
+One course style: the colours are the Okabe-Ito palette (:data:`PALETTE`), which stays apart
+under the common colour-vision deficiencies, and lines that a figure tells apart differ in line
+style or marker too (:func:`style`), never in colour alone. Importing this module sets the
+style as matplotlib's defaults (:func:`use_course_style`), so ``"C0"``... ``"C6"`` and the default
+line cycle of a notebook's own figures are the same palette.
+"""
 from __future__ import annotations
 
+import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
+from cycler import cycler
 
 from .models import ArmModel, flexible_frequency_response
 from .modes import ModeSet, characteristic_function, clamped_free_roots, frequencies_vs_hub_inertia, pinned_free_roots
 from .parameters import ArmParameters
 
-__all__ = ["plot_characteristic", "plot_mode_shapes", "plot_frequency_vs_hub",
+__all__ = ["OKABE_ITO", "PALETTE", "LINESTYLES", "MARKERS", "REFERENCE", "style", "course_rc",
+           "use_course_style", "plot_characteristic", "plot_mode_shapes", "plot_frequency_vs_hub",
            "plot_flexible_response", "plot_run", "plot_sweep_map", "plot_error_law",
            "plot_batch"]
+
+
+#: Okabe and Ito (2008), *Color Universal Design*: eight colours meant to stay distinct for
+#: people with protanopia, deuteranopia or tritanopia (sRGB hex)
+OKABE_ITO = {"black": "#000000", "orange": "#E69F00", "sky blue": "#56B4E9", "bluish green": "#009E73",
+             "yellow": "#F0E442", "blue": "#0072B2", "vermillion": "#D55E00", "reddish purple": "#CC79A7"}
+#: the course's colours for data lines, in order; yellow is left out (too faint on white for a line)
+PALETTE = tuple(OKABE_ITO[n] for n in ("blue", "vermillion", "bluish green", "reddish purple", "orange",
+                                       "sky blue", "black"))
+#: a line style per palette colour: a second cue for every pair of lines
+LINESTYLES = ("-", "--", "-.", ":", (0, (6, 1.5, 1, 1.5, 1, 1.5)), (0, (9, 2.5)), (0, (1, 1)))
+#: a marker per palette colour, for points and for curves told apart by markers
+MARKERS = ("o", "s", "^", "D", "v", "P", "X")
+#: grey of reference lines that are not a data series (a true signal against its estimate)
+REFERENCE = "#595959"
+
+
+def style(i: int) -> dict:
+    """Colour and line style of the i-th line of a figure (cyclic), as keyword arguments."""
+    return {"color": PALETTE[i % len(PALETTE)], "linestyle": LINESTYLES[i % len(LINESTYLES)]}
+
+
+def course_rc() -> dict:
+    """The course style as matplotlib rcParams: the palette with its line styles as the line
+    cycle (so ``"C0"`` ... ``"C6"`` are the palette) and viridis, which is colour-blind safe
+    and ordered in lightness, as the colour map."""
+    return {"axes.prop_cycle": cycler(color=list(PALETTE)) + cycler(linestyle=list(LINESTYLES)),
+            "image.cmap": "viridis"}
+
+
+def use_course_style() -> None:
+    """Make the course style matplotlib's default (done once when this module is imported)."""
+    mpl.rcParams.update(course_rc())
+
+
+use_course_style()
 
 
 def _axes(ax, figsize=(6, 3.5)):
@@ -31,10 +77,10 @@ def plot_characteristic(ratio: float, roots=None, lam_max: float | None = None, 
     if lam_max is None:
         lam_max = 12.0 if roots is None or len(roots) == 0 else max(12.0, float(np.max(roots)) + 1.0)
     lam = np.linspace(0.05, lam_max, 1200)
-    ax.plot(lam, characteristic_function(lam, ratio), lw=1.5, label=f"r = {ratio:.3g}")
+    ax.plot(lam, characteristic_function(lam, ratio), lw=1.5, label=f"r = {ratio:.3g}", **style(0))
     ax.axhline(0, color="k", lw=0.6)
     if roots is not None:
-        ax.plot(roots, np.zeros_like(roots), "o", color="C3", label="roots")
+        ax.plot(roots, np.zeros_like(roots), ls="none", marker=MARKERS[1], color=PALETTE[1], label="roots")
     ax.set_xlabel(r"$\lambda = \beta l$")
     ax.set_ylabel("scaled characteristic function")
     ax.legend(loc="upper right")
@@ -46,7 +92,7 @@ def plot_mode_shapes(modes: ModeSet, ax=None, n_points: int = 200):
     ax = _axes(ax)
     x = np.linspace(0, modes.params.length, n_points)
     shapes = modes.shape(x)
-    lines = [ax.plot(x, shapes[i], lw=1.8,
+    lines = [ax.plot(x, shapes[i], lw=1.8, **style(i),
                      label=rf"$\phi_{i + 1}$, {modes.frequency_hz[i]:.2f} Hz")[0]
              for i in range(modes.n_modes)]
     ax.axhline(0, color="k", lw=0.6)
@@ -71,9 +117,10 @@ def plot_frequency_vs_hub(params: ArmParameters, n_modes: int = 3, ax=None, mark
     wc = clamped_free_roots(n_modes) ** 2 * params.frequency_scale
     wp = pinned_free_roots(n_modes) ** 2 * params.frequency_scale
     for i in range(n_modes):
-        ax.semilogx(hub, w[:, i], color=f"C{i}", lw=1.8, label=rf"$\omega_{i + 1}$")
-        ax.axhline(wc[i], color=f"C{i}", ls=":", lw=0.8)
-        ax.axhline(wp[i], color=f"C{i}", ls="--", lw=0.8)
+        ax.semilogx(hub, w[:, i], color=PALETTE[i], ls="-", marker=MARKERS[i], markevery=(4 * i, 25), ms=4,
+                    lw=1.8, label=rf"$\omega_{i + 1}$")
+        ax.axhline(wc[i], color=PALETTE[i], ls=":", lw=0.8)
+        ax.axhline(wp[i], color=PALETTE[i], ls="--", lw=0.8)
     for j, (label, value) in enumerate((marks or {}).items()):
         ax.axvline(value, color="0.3", ls="-.", lw=0.8)
         ax.annotate(label, (value, ax.get_ylim()[1] * (0.9 - 0.08 * j)), fontsize=8,
@@ -91,9 +138,9 @@ def plot_flexible_response(models: dict[str, ArmModel], omega=None, output: str 
     ax = _axes(ax, (6.5, 3.8))
     if omega is None:
         omega = np.logspace(0, 3.5, 2000)
-    for label, model in models.items():
+    for i, (label, model) in enumerate(models.items()):
         resp = flexible_frequency_response(model, omega, output)
-        ax.loglog(omega, np.abs(resp), lw=1.5, label=label)
+        ax.loglog(omega, np.abs(resp), lw=1.5, label=label, **style(i))
     ax.set_xlabel(r"$\omega$ [rad/s]")
     unit = "m/(N m)" if output == "tip" else "rad/(N m)"
     ax.set_ylabel(f"|flexible {output} / torque| [{unit}]")
@@ -118,22 +165,22 @@ def plot_run(result, axes=None, panels=("tip", "u", "d_est", "error"), t_max=Non
     lines = {}
     for ax, panel in zip(axes, panels):
         if panel == "tip":
-            lines[panel] = ax.plot(t, result.tip * tip_scale, lw=1.0, color="C0", label="tip $y_t$")
+            lines[panel] = ax.plot(t, result.tip * tip_scale, lw=1.0, label="tip $y_t$", **style(0))
             if elastic:
-                lines[panel] += ax.plot(t, result.vibration * tip_scale, lw=0.8, color="C3",
+                lines[panel] += ax.plot(t, result.vibration * tip_scale, lw=0.8, **style(1),
                                         alpha=0.8, label=r"elastic part $\sum\phi_i(l)q_i$")
                 ax.legend(loc="upper right", fontsize=7)
             ax.set_ylabel("tip [mm]")
         elif panel == "u":
-            lines[panel] = ax.plot(t, result.u, lw=0.6, color="C1")
+            lines[panel] = ax.plot(t, result.u, lw=0.6, **style(0))
             ax.set_ylabel("torque u [N m]")
         elif panel == "d_est":
-            lines[panel] = ax.plot(t, result.d, lw=1.2, color="0.4", label="d (true)")
-            lines[panel] += ax.plot(t, result.d_est, lw=0.9, color="C2", ls="--", label=r"$d_{est}$")
+            lines[panel] = ax.plot(t, result.d, lw=1.2, color=REFERENCE, ls="-", label="d (true)")
+            lines[panel] += ax.plot(t, result.d_est, lw=0.9, color=PALETTE[2], ls="--", label=r"$d_{est}$")
             ax.set_ylabel("d [N m]")
             ax.legend(loc="upper right", fontsize=7)
         elif panel == "error":
-            lines[panel] = ax.plot(t, result.d - result.d_est, lw=0.7, color="C4")
+            lines[panel] = ax.plot(t, result.d - result.d_est, lw=0.7, **style(0))
             ax.set_ylabel(r"$d - d_{est}$ [N m]")
         else:
             raise ValueError(f"unknown panel {panel!r}; use tip, u, d_est or error")
@@ -170,7 +217,7 @@ def plot_sweep_map(result, metric: str, ax=None, scale: float = 1.0, label: str 
         dd = np.geomspace(d_ms.min(), d_ms.max(), 100)
         ax.plot(dd, 1e3 / (2 * dd), color="w", lw=1.2, ls="--")
     if delta_limit is not None:
-        ax.axvline(delta_limit * 1e3, color="r", lw=1.0, ls=":")
+        ax.axvline(delta_limit * 1e3, color=PALETTE[1], lw=1.0, ls=":")
     for name, (delta, f_hz) in (marks or {}).items():
         ax.plot(delta * 1e3, f_hz, marker="*", ms=11, color="w", mec="k", mew=0.8, ls="none")
         ax.annotate(name, (delta * 1e3, f_hz), xytext=(6, 2), textcoords="offset points",
@@ -194,8 +241,7 @@ def plot_error_law(amplitude: float, orders=(0, 1, 2), ax=None, x=None):
     lines = {}
     for n in orders:
         law = estimation_error_law(amplitude, x, 1.0, n)
-        lines[n], = ax.loglog(x, law["total"] / amplitude, color=f"C{n}", lw=1.5,
-                              label=f"law, order {n}")
+        lines[n], = ax.loglog(x, law["total"] / amplitude, lw=1.5, label=f"law, order {n}", **style(n))
     hold = estimation_error_law(amplitude, x, 1.0, 1)["hold"]
     ax.loglog(x, hold / amplitude, color="k", ls=":", lw=1.0, label=r"hold alone, $\omega\delta/\sqrt{24}$")
     ax.set_xlabel(r"$\omega\delta$ [rad]")
@@ -240,7 +286,7 @@ def plot_batch(result, metric: str = "vibration_rms", ax=None, scale: float = 1.
         axis_label, axis_scale, ticks = _axis_ticks(name, values)
         numeric = values.dtype.kind in "fi"
         x = values * axis_scale if numeric else np.arange(len(values))
-        ax.plot(x, z, marker="o", ms=4, **kwargs)
+        ax.plot(x, z, ms=4, **{"marker": MARKERS[0], **style(0), **kwargs})
         if not numeric:
             ax.set_xticks(x, ticks)
         elif name == "delta":

@@ -22,7 +22,7 @@ from .estimators import DEFAULT_BANDWIDTH, ESTIMATORS
 from .metrics import validity_warnings
 from .modes import hub_beam_modes
 from .parameters import ArmParameters
-from .plots import plot_run
+from .plots import plot_run, style
 from .scenarios import operating_points
 
 __all__ = ["EstimatorExplorer", "NOT_RUNNING", "ExplorerWidget", "Explorer", "hub_inertia_view",
@@ -249,7 +249,7 @@ class HubInertiaExplorer(Explorer):
         self.fig.subplots_adjust(left=0.12, right=0.97, top=0.9, bottom=0.15)
         plt.close(self.fig)
         data = hub_inertia_view(params, self.controls["hub_inertia"].value, n_modes)
-        self.lines = [self.ax.plot(data["x"], s, lw=1.8)[0] for s in data["shapes"]]
+        self.lines = [self.ax.plot(data["x"], s, lw=1.8, **style(i))[0] for i, s in enumerate(data["shapes"])]
         self.ax.axhline(0, color="k", lw=0.6)
         self.ax.set_xlabel("x [m]")
         self.ax.set_ylabel(r"$\phi_i(x)\,/\,\sqrt{I_t/(\rho A l)}$")
