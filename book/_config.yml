@@ -39,6 +39,9 @@ sphinx:
   # merge sphinx.config into the settings Jupyter Book derives (html_theme_options below would
   # otherwise replace the launch buttons, the repository and the footer: no launch button)
   recursive_update: true
+  # the figures' alt text, from book/alt_text.yml (tools/alt_text.py); the notebooks are untouched
+  local_extensions:
+    alt_text: ../tools
   config:
     # every asset comes from the site's own folder: MathJax 3 from npm (book/package-lock.json)
     mathjax_path: "../mathjax/tex-chtml.js"     # relative to _static/: the copy at the site root

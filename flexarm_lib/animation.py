@@ -7,6 +7,7 @@ show on a half-metre arm.
 """
 from __future__ import annotations
 
+import html
 import json
 import uuid
 
@@ -14,7 +15,11 @@ import numpy as np
 
 from .models import ArmModel
 
-__all__ = ["arm_positions", "arm_animation_html"]
+__all__ = ["arm_positions", "arm_animation_html", "ARM_COLOURS"]
+
+#: colours of the animated arms: the first four of the course palette (Okabe-Ito,
+#: :data:`flexarm_lib.plots.PALETTE`), written out so that this module needs no matplotlib
+ARM_COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7")
 
 
 def arm_positions(result, plant: ArmModel, times, n_points: int = 21, exaggerate: float = 1.0):
@@ -73,14 +78,20 @@ def arm_animation_html(results: dict, plant: ArmModel, t_max: float | None = Non
     for label, r in results.items():
         X, Y = arm_positions(r, plant, times, n_points, exaggerate)
         data.append({"label": label, "x": np.round(X, 4).tolist(), "y": np.round(Y, 4).tolist()})
+    description = (f"Animation of the arm seen from above, {len(data)} side by side ("
+                   + ", ".join(d["label"] for d in data)
+                   + f"): the beam swings about the hub over {t_end:g} s, its elastic deflection "
+                   f"magnified {exaggerate:g} times; the slider moves through the time.")
     uid = "arm" + uuid.uuid5(uuid.NAMESPACE_URL, json.dumps([d["label"] for d in data])).hex[:8]
     payload = json.dumps({"t": np.round(times, 3).tolist(), "arms": data,
                           "L": plant.params.length, "exaggerate": exaggerate}, separators=(",", ":"))
     return f"""
 <div id="{uid}" style="font-family:sans-serif;font-size:12px">
-<canvas width="{width}" height="{height}" style="border:1px solid #ccc"></canvas><br>
-<button>pause</button> <input type="range" min="0" max="{len(times) - 1}" value="0" style="width:300px">
-<span></span>
+<canvas width="{width}" height="{height}" style="border:1px solid #ccc" role="img"
+ aria-label="{html.escape(description, quote=True)}"></canvas><br>
+<button>pause</button> <input type="range" min="0" max="{len(times) - 1}" value="0" style="width:300px"
+ aria-label="animation time">
+<span aria-live="off"></span>
 <script>
 (function() {{
   const D = {payload};
@@ -88,7 +99,7 @@ def arm_animation_html(results: dict, plant: ArmModel, t_max: float | None = Non
   const cv = root.querySelector("canvas"), ctx = cv.getContext("2d");
   const btn = root.querySelector("button"), sl = root.querySelector("input"), lab = root.querySelector("span");
   const n = D.arms.length, w = cv.width / n, s = 0.8 * Math.min(w, cv.height) / D.L;
-  const colors = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"];
+  const colors = {json.dumps(list(ARM_COLOURS))};
   let k = 0, playing = true;
   function draw() {{
     ctx.clearRect(0, 0, cv.width, cv.height);

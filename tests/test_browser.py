@@ -189,6 +189,76 @@ def test_sliders_change_plot_and_metrics(app_url, browser):
         page.close()
 
 
+def _tab_to(page, selector, text=None, limit=40):
+    """Press Tab (only Tab) until the focused element matches the CSS ``selector`` (and shows
+    ``text``, when given)."""
+    for _ in range(limit):
+        page.keyboard.press("Tab")
+        if page.evaluate("([s, t]) => { const e = document.activeElement; return e !== null && e.matches(s) "
+                         "&& (t === null || e.textContent.trim() === t); }", [selector, text]):
+            return
+    raise AssertionError(f"{selector} {text or ''} not reached with {limit} presses of Tab")
+
+
+def _wait_text(page, selector, predicate_js, timeout=60_000):
+    """Wait until the text of ``selector`` satisfies the JavaScript predicate ``t => ...``."""
+    page.wait_for_function(f"s => {{ const e = document.querySelector(s); if (!e) return false; "
+                           f"const t = e.innerText.trim(); return ({predicate_js})(t); }}",
+                           arg=selector, timeout=timeout)
+    return page.inner_text(selector).strip()
+
+
+def test_explorer_is_usable_from_the_keyboard_alone(app_url, browser):
+    """Tab reaches the sliders, the controller buttons and the presets, and keys drive them.
+    Each step waits for the condition it then checks (the readout showing the new value, the
+    metrics table answering it), never for the figure alone."""
+    page = _recording_page(browser)
+    try:
+        page.goto(app_url, timeout=60_000)
+        page.wait_for_selector(".flexarm-metrics-box table", timeout=60_000)
+        delta, freq = ".flexarm-delta-ms .widget-readout", ".flexarm-frequency-hz .widget-readout"
+        box = ".flexarm-metrics-box"
+        delta0, metrics0 = page.inner_text(delta).strip(), page.inner_text(box)
+        page.evaluate("() => document.activeElement && document.activeElement.blur()")
+
+        # the delta slider's handle: one step to the right (log step 0.02: delta x 1.047)
+        _tab_to(page, ".flexarm-delta-ms .noUi-handle")
+        page.keyboard.press("ArrowRight")
+        delta1 = _wait_text(page, delta, f"t => t !== {json.dumps(delta0)}")
+        assert float(delta1) == pytest.approx(float(delta0) * 10 ** 0.02, rel=0.01)
+        metrics1 = _wait_text(page, box, f"t => t !== {json.dumps(metrics0.strip())}")
+        # the error law: the error grows in proportion to delta (hold-dominated, order 1)
+        assert _error_value(metrics1) > 1.02 * _error_value(metrics0)
+
+        # the frequency's readout, typed into
+        _tab_to(page, ".flexarm-frequency-hz .widget-readout")
+        page.keyboard.press("Control+A")
+        page.keyboard.type("10")
+        page.keyboard.press("Enter")
+        _wait_text(page, freq, "t => parseFloat(t) === 10")
+        metrics2 = _wait_text(page, box, f"t => t !== {json.dumps(metrics1.strip())}")
+        assert _error_value(metrics2) > 1.5 * _error_value(metrics1)
+
+        # the controller buttons: SMC has no estimate, so its "estimation error" is the
+        # disturbance itself, RMS 0.5 / sqrt(2) N m over whole periods
+        _tab_to(page, ".widget-toggle-button", "SMC")
+        page.keyboard.press("Space")
+        page.wait_for_selector(".widget-toggle-button.mod-active:text-is('SMC')", timeout=30_000)
+        metrics3 = _wait_text(page, box, f"t => t !== {json.dumps(metrics2.strip())}")
+        assert _error_value(metrics3) == pytest.approx(0.5 / 2 ** 0.5, rel=0.02)
+
+        # the preset button: back to the paper's Fig. 5, the page's first state
+        _tab_to(page, ".flexarm-preset-fig5")
+        page.keyboard.press("Enter")
+        _wait_text(page, freq, "t => parseFloat(t) === 4.15")
+        _wait_text(page, delta, f"t => t === {json.dumps(delta0)}")
+        page.wait_for_selector(".widget-toggle-button.mod-active:text-is('SMCDE')", timeout=30_000)
+        _wait_text(page, box, f"t => t === {json.dumps(metrics0.strip())}")
+        assert page.outside == []
+    finally:
+        page.close()
+
+
 def _first_render(browser, url):
     """Seconds from navigation to the explorer's figure on screen."""
     page = _recording_page(browser)

@@ -138,3 +138,13 @@ def test_every_figure_uses_the_palette_and_tells_lines_apart_by_more_than_colour
 
 def test_importing_the_plots_sets_the_course_colours_as_matplotlibs_defaults():
     assert [to_hex(f"C{i}").upper() for i in range(len(plots.PALETTE))] == [c.upper() for c in plots.PALETTE]
+
+
+def test_the_animation_uses_the_palette_and_labels_its_controls():
+    assert [c.upper() for c in fl.animation.ARM_COLOURS] == [c.upper() for c in plots.PALETTE[:4]]
+    p = fl.load_parameters("table1_calibrated")
+    runs = {"SMC": fl.run_scenario("fig5", controller="SMC", substeps=2, t_final=0.2),
+            "SMCDE": fl.run_scenario("fig5", substeps=2, t_final=0.2)}
+    page = fl.arm_animation_html(runs, fl.arm_model(p, 3), fps=10)
+    assert 'aria-label="animation time"' in page
+    assert 'role="img"' in page and "2 side by side (SMC, SMCDE)" in page

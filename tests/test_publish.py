@@ -221,3 +221,94 @@ def test_launch_settings_without_a_repository_put_no_button(tmp_path, monkeypatc
 def test_launch_settings_refuse_what_makes_no_working_link(repo, hub, says):
     with pytest.raises(publish.PublishError, match=says):
         publish.launch_settings(repo, hub)
+
+
+# --------------------------------------------------------------------------------- alt text
+import json  # noqa: E402
+
+import alt_text  # noqa: E402
+
+ALL_NOTEBOOKS = sorted((publish.ROOT / "notebooks").glob("*.ipynb")) + sorted((publish.ROOT / "app").glob("*.ipynb"))
+
+
+@pytest.mark.parametrize("path", ALL_NOTEBOOKS, ids=lambda p: p.stem)
+def test_every_figure_of_every_notebook_has_an_alt_text(path):
+    """A new figure without a text in book/alt_text.yml fails here (and stops the site build);
+    a text whose cell no longer draws a figure fails too."""
+    nb = json.loads(path.read_text(encoding="utf-8"))
+    table = alt_text.load_table()
+    assert alt_text.problems(nb, path.stem, table) == []
+    for cid in alt_text.figure_cells(nb):
+        text = table[path.stem][cid]
+        assert len(text) >= 80, f"{path.stem} {cid}: say what the figure shows, not only what it is"
+        assert not re.search(r"\.(png|svg|jpe?g)\b|^figure$", text, re.I), f"{path.stem} {cid}: {text!r}"
+
+
+def test_alt_text_table_names_only_notebooks_that_exist():
+    assert set(alt_text.load_table()) <= {p.stem for p in ALL_NOTEBOOKS}
+
+
+def test_a_figure_without_text_is_reported_and_apply_writes_myst_nb_metadata():
+    nb = {"cells": [{"cell_type": "code", "id": "abc", "metadata": {}, "source": "",
+                     "outputs": [{"output_type": "display_data", "metadata": {},
+                                  "data": {"image/png": "iVBOR", "text/plain": "<Figure>"}}]}]}
+    assert alt_text.problems(nb, "99_x", {}) == [
+        "99_x: cell abc shows a figure but book/alt_text.yml has no text for it"]
+    assert "shows no figure" in alt_text.problems({"cells": []}, "99_x", {"99_x": {"abc": "t"}})[0]
+    done = alt_text.apply(nb, "99_x", {"99_x": {"abc": "a sine"}})
+    assert done["cells"][0]["metadata"]["mystnb"] == {"image": {"alt": "a sine"}}
+    assert done["cells"][0]["outputs"][0]["metadata"]["image/png"] == {"alt": "a sine"}
+    assert nb["cells"][0]["metadata"] == {}, "the notebook itself is not changed"
+
+
+def test_site_and_decks_give_every_figure_its_alt_text(built):
+    table = alt_text.load_table()
+    for stem in NOTEBOOKS:
+        page = (built["site"] / "notebooks" / f"{stem}.html").read_text(encoding="utf-8")
+        # the notebook's figures (Sphinx copies them to _images/; the theme's logos are elsewhere)
+        figures = [tag for tag in re.findall(r"<img [^>]*>", page) if 'src="../_images/' in tag]
+        alts = [html.unescape(a) for tag in figures for a in re.findall(r'alt="([^"]*)"', tag)]
+        assert len(alts) == len(figures), f"{stem}: {len(figures) - len(alts)} figure(s) without alt"
+        assert sorted(alts) == sorted(table.get(stem, {}).values()), stem
+        deck = (built["slides"] / f"{stem}.slides.html").read_text(encoding="utf-8")
+        deck_alts = {html.unescape(a) for a in re.findall(r'<img [^>]*alt="([^"]*)"', deck)}
+        assert deck_alts <= set(table.get(stem, {}).values())
+        assert len(re.findall(r"<img ", deck)) == len(re.findall(r'<img [^>]*alt="[^"]+"', deck)), stem
+        assert publish.NBCONVERT_NO_ALT not in deck
+
+
+# ------------------------------------------------------------------------------ axe-core
+_AXE_RUN = """async () => (await axe.run(document, {resultTypes: ['violations']})).violations
+    .filter(v => ['serious', 'critical'].includes(v.impact))
+    .map(v => v.id + ' (' + v.impact + '): ' + v.nodes.slice(0, 3).map(n => n.target.join(' ')).join(', '))"""
+
+
+def _axe(page, path):
+    _open(page, path)
+    page.evaluate("() => window.MathJax && MathJax.startup ? MathJax.startup.promise.then(() => true) : true")
+    page.add_script_tag(path=str(publish.NODE / "axe-core" / "axe.min.js"))
+    return page.evaluate(_AXE_RUN)
+
+
+def test_every_site_page_has_no_serious_or_critical_accessibility_violation(built, page):
+    """axe-core (book/package-lock.json) on every page of the site, launch buttons included
+    (WCAG 2.1 A and AA rules and axe's best practices). The root index.html is only a redirect
+    to book/index.html, which is checked."""
+    site = built["site"]
+    pages = sorted(p for p in site.rglob("*.html")
+                   if "_static" not in p.relative_to(site).parts and p != site / "index.html")
+    assert len(pages) >= len(NOTEBOOKS) + 3           # the notebooks, the landing page, search, index
+    found = {str(p.relative_to(site)): v for p in pages if (v := _axe(page, p))}
+    assert found == {}
+
+
+def test_the_accessibility_check_can_fail(built, page):
+    """The same check on a page given an unlabelled slider reports it (axe rule 'label')."""
+    target = built["site"] / "notebooks" / "00_the_paper.html"
+    broken = target.with_name("axe_control.html")
+    text = target.read_text(encoding="utf-8")
+    broken.write_text(text.replace("<main", '<input type="range"><main', 1), encoding="utf-8")
+    try:
+        assert any(v.startswith("label (critical)") for v in _axe(page, broken))
+    finally:
+        broken.unlink()

@@ -13,6 +13,7 @@ on the site.
 """
 from __future__ import annotations
 
+import html
 import json
 import os
 import re
@@ -23,6 +24,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tools"))
+import alt_text  # noqa: E402
+
 BOOK = ROOT / "book"
 NODE = BOOK / "node_modules"
 OUT = ROOT / "out"
@@ -59,6 +63,27 @@ def _size(path: Path) -> str:
 
 
 # ------------------------------------------------------------------------------------- site
+#: markup of the theme (sphinx-book-theme 1.3, pydata-sphinx-theme) and myst-nb that axe-core
+#: reports as serious (label-content-name-mismatch: a button's aria-label that does not contain
+#: its visible text, so a speech-input user saying "Search Ctrl K" or "Show code cell source"
+#: misses it), and a label the stored animation output of notebook 06 lacks (made before
+#: flexarm_lib.animation labelled its slider). Each fix lets the visible text name the control.
+ACCESSIBILITY_FIXES = (
+    (r'(<button class="btn search-button-field search-button__button[^"]*"[^>]*?) aria-label="Search"', r"\1"),
+    (r'(<button class="[^"]*theme-switch-button[^"]*"[^>]*?) aria-label="Color mode"', r"\1"),
+    (r'<summary aria-label="Toggle hidden content">', "<summary>"),
+    (r'<input type="range"(?![^>]*aria-label)', '<input type="range" aria-label="animation time"'),
+)
+
+
+def accessible(page: str) -> str:
+    """A built page with :data:`ACCESSIBILITY_FIXES` applied (tests/test_publish.py runs
+    axe-core on every page)."""
+    for pattern, repl in ACCESSIBILITY_FIXES:
+        page = re.sub(pattern, repl, page)
+    return page
+
+
 def launch_settings(repo_url: str | None = None, hub_url: str | None = None) -> dict:
     """Where the launch buttons point: REPO_URL (a public GitHub repository), REPO_BRANCH
     (default main), BINDER_URL (default https://mybinder.org) and HUB_URL (a JupyterHub with
@@ -117,12 +142,46 @@ def site(out: Path = OUT / "site", repo_url: str | None = None, hub_url: str | N
                    cwd=ROOT, check=True)
     shutil.rmtree(out, ignore_errors=True)
     shutil.copytree(build / "_build" / "html", out)
+    for page in out.rglob("*.html"):
+        page.write_text(accessible(page.read_text(encoding="utf-8")), encoding="utf-8")
     print(f"site: {out / 'index.html'} ({_size(out)}, {time.monotonic() - t0:.0f} s)")
     return out
 
 
 # ----------------------------------------------------------------------------------- slides
+#: what nbconvert's template writes as every image's alt text when it has none
+NBCONVERT_NO_ALT = "No description has been provided for this image"
+
+
+def _deck_alt_text(body: str, nb: dict, stem: str, table: dict) -> str:
+    """The deck with each figure's alt text on its <img>, in place of nbconvert's placeholder
+    (nbconvert's HTML exporter gives every image without one :data:`NBCONVERT_NO_ALT`)."""
+    texts, by_data = table.get(stem, {}), {}
+    for cell in nb["cells"]:
+        for out in cell.get("outputs", []):
+            data = out.get("data", {}).get("image/png")
+            if data is not None:
+                by_data["".join(data).strip()[:200]] = texts[cell["id"]]
+
+    def with_alt(match):
+        tag = match.group(0)
+        src = re.search(r'src="data:image/png;base64,([^"]{1,200})', tag)
+        alt = by_data.get(src.group(1)[:200]) if src else None
+        if alt is None:
+            return tag
+        tag = re.sub(r'\s+alt="[^"]*"', "", tag)
+        return tag.replace("<img ", f'<img alt="{html.escape(alt, quote=True)}" ', 1)
+
+    body = re.sub(r"<img [^>]*>", with_alt, body)
+    tags = re.findall(r"<img [^>]{0,300}", body)
+    bare = [t for t in tags if "alt=" not in t or NBCONVERT_NO_ALT in t]
+    if bare:
+        raise PublishError(f"{stem}: {len(bare)} image(s) in the deck without alt text: {bare[0][:80]}")
+    return body
+
+
 def slides(out: Path = OUT / "slides") -> Path:
+    import nbformat
     from nbconvert import SlidesExporter
     from traitlets.config import Config
 
@@ -146,9 +205,15 @@ def slides(out: Path = OUT / "slides") -> Path:
     c.SlidesExporter.require_js_url = "assets/require.js"
     c.SlidesExporter.mathjax_url = "assets/mathjax2/MathJax.js?config=TeX-AMS_CHTML-full,Safe"
     exporter = SlidesExporter(config=c)
+    table = alt_text.load_table()
     links = []
     for nb in NOTEBOOKS:
-        body, _ = exporter.from_filename(str(nb))
+        raw = json.loads(nb.read_text(encoding="utf-8"))
+        missing = alt_text.problems(raw, nb.stem, table)
+        if missing:
+            raise PublishError("; ".join(missing))
+        body, _ = exporter.from_notebook_node(nbformat.reads(json.dumps(alt_text.apply(raw, nb.stem, table)), 4))
+        body = _deck_alt_text(body, raw, nb.stem, table)
         # nbconvert's reveal template always imports mermaid.js from a CDN (the URL is not a
         # configurable trait); the course has no mermaid diagrams, so the import is removed
         body, n = re.subn(r"<script type=\"module\">\s*import mermaid from [^<]*</script>", "", body)
@@ -185,7 +250,9 @@ def handout(out: Path = OUT / "handout", site_dir: Path = OUT / "site") -> Path:
             page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise")
             page.evaluate("() => MathJax.startup.promise")
             page.emulate_media(media="print")
+            # tagged: the PDF keeps the page's structure, the figures' alt text with it
             page.pdf(path=str(out / f"{nb.stem}.pdf"), format="A4", print_background=True,
+                     tagged=True, outline=True,
                      margin={"top": "15mm", "bottom": "15mm", "left": "12mm", "right": "12mm"})
         browser.close()
     print(f"handout: {out} ({len(NOTEBOOKS)} PDFs, {_size(out)}, {time.monotonic() - t0:.0f} s)")
