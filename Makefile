@@ -49,6 +49,8 @@ app: $(STAMP)
 
 ## Publishing, offline (tools/publish.py; JavaScript from book/package-lock.json via npm ci):
 ## the static course site, one reveal.js deck per notebook, and a PDF per notebook.
+## `make site REPO_URL=https://github.com/OWNER/REPO HUB_URL=https://hub.example.edu` adds
+## Binder and JupyterHub (nbgitpuller) launch buttons to every notebook page.
 site: $(STAMP)
 	$(BIN)/python tools/publish.py site
 
