@@ -22,12 +22,14 @@ def _cff():
     return yaml.safe_load((ROOT / "CITATION.cff").read_text(encoding="utf-8"))
 
 
-def _paper_title_in_notebook_00():
+def _words(text):
+    """Text with markdown emphasis and quotes dropped and whitespace folded."""
+    return " ".join(re.sub(r'[*_"]', " ", text).split())
+
+
+def _markdown_of_notebook_00():
     nb = json.loads((ROOT / "notebooks" / "00_the_paper.ipynb").read_text(encoding="utf-8"))
-    text = " ".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")
-    found = re.search(r'titled\s+\*\*"(.+?)"\*\*', text, re.S)
-    assert found, "notebook 00 no longer names the paper as: titled **\"...\"**"
-    return " ".join(found.group(1).split())
+    return _words(" ".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown"))
 
 
 def test_citation_file_is_valid_cff_1_2_0():
@@ -45,7 +47,9 @@ def test_citation_file_is_valid_cff_1_2_0():
 def test_citation_names_the_paper_as_the_notebooks_do_and_invents_nothing():
     refs = _cff()["references"]
     (paper,) = [r for r in refs if r["type"] == "article"]
-    assert paper["title"] == _paper_title_in_notebook_00()
+    # the title as notebook 00 and the README give it
+    assert _words(paper["title"]) in _markdown_of_notebook_00()
+    assert _words(paper["title"]) in _words((ROOT / "README.md").read_text(encoding="utf-8"))
     assert "Letter to the Editor" in paper["notes"]
     # what the repository does not know is said to be unknown, not made up
     for field in ("journal", "year", "volume", "doi", "start", "end"):
