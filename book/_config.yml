@@ -11,7 +11,10 @@ execute:
   execute_notebooks: "off"
 
 parse:
-  myst_enable_extensions: [dollarmath, amsmath, html_image, html_admonition]
+  myst_enable_extensions: [dollarmath, amsmath, html_image, html_admonition, substitution]
+  myst_substitutions:
+    # the landing page's launch links (book/index.md); tools/publish.py writes them for a REPO_URL
+    launch: "A copy of this site built with `make site REPO_URL=...` has launch buttons on every notebook page."
 
 html:
   use_repository_button: false

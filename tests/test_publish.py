@@ -192,6 +192,13 @@ def test_every_notebook_page_has_binder_and_jupyterhub_launch_buttons(built):
         assert hub[0].path == "/hub/user-redirect/git-pull"
         assert parse_qs(hub[0].query) == {"repo": [REPO_URL], "branch": ["main"],
                                           "urlpath": [f"lab/tree/REPO/notebooks/{stem}.ipynb"]}
+    # the landing page links to the course, to the explorer page (Voila) and to the hub
+    landing = _launch_links((built["site"] / "book" / "index.html").read_text(encoding="utf-8"))
+    binder = "https://mybinder.org/v2/gh/OWNER/REPO/main?urlpath="
+    assert binder + "lab/tree/student/00_the_paper.ipynb" in landing
+    assert binder + "voila/render/app/explorer.ipynb" in landing
+    hub = [urlparse(h) for h in landing if h.startswith(HUB_URL)]
+    assert [parse_qs(h.query)["urlpath"] for h in hub] == [["lab/tree/REPO/notebooks/00_the_paper.ipynb"]]
     # the footer names both licences on every page
     for page in [built["site"] / "book" / "index.html"] + sorted((built["site"] / "notebooks").glob("*.html")):
         text = page.read_text(encoding="utf-8")
@@ -204,6 +211,7 @@ def test_launch_settings_without_a_repository_put_no_button(tmp_path, monkeypatc
         monkeypatch.delenv(var, raising=False)
     cfg = yaml.safe_load(publish.site_config(tmp_path / "c.yml").read_text())
     assert cfg["launch_buttons"]["binderhub_url"] == "" and "repository" not in cfg
+    assert "REPO_URL" in cfg["parse"]["myst_substitutions"]["launch"]
     monkeypatch.setenv("REPO_URL", REPO_URL)
     monkeypatch.setenv("HUB_URL", HUB_URL + "/")
     cfg = yaml.safe_load(publish.site_config(tmp_path / "c.yml").read_text())

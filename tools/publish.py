@@ -22,6 +22,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from urllib.parse import urlencode
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))
@@ -101,6 +102,26 @@ def launch_settings(repo_url: str | None = None, hub_url: str | None = None) -> 
             "binder": env.get("BINDER_URL", "").strip().rstrip("/") or "https://mybinder.org"}
 
 
+def landing_links(launch: dict) -> str:
+    """The landing page's sentence with the launch links: the course (the students' edition
+    binder/postBuild writes) and the explorer page (Voila) on Binder, the course on the hub.
+    Raw HTML anchors: a Markdown link in a MyST substitution comes out with its ``&`` escaped
+    twice, which breaks nbgitpuller's query."""
+    org_repo = launch["repo"].removeprefix("https://github.com/")
+    binder = f"{launch['binder']}/v2/gh/{org_repo}/{launch['branch']}"
+
+    def a(url, text):
+        return f'<a href="{html.escape(url, quote=True)}">{text}</a>'
+    links = [a(f"{binder}?urlpath=lab/tree/student/00_the_paper.ipynb", "the course on Binder"),
+             a(f"{binder}?urlpath=voila/render/app/explorer.ipynb", "the explorer page alone")]
+    if launch["hub"]:
+        query = urlencode({"repo": launch["repo"], "branch": launch["branch"],
+                           "urlpath": f"lab/tree/{org_repo.split('/')[1]}/notebooks/00_the_paper.ipynb"})
+        links.append(a(f"{launch['hub']}/hub/user-redirect/git-pull?{query}", "the course on your JupyterHub"))
+    return ("Or launch " + ", or ".join(links)
+            + "; every notebook page has its own launch buttons (the rocket at the top).")
+
+
 def site_config(path: Path, repo_url: str | None = None, hub_url: str | None = None) -> Path:
     """book/_config.yml with the launch settings of :func:`launch_settings` filled in, written to
     ``path``. The book's ``sphinx.config.html_theme_options`` are merged into the options Jupyter
@@ -118,6 +139,7 @@ def site_config(path: Path, repo_url: str | None = None, hub_url: str | None = N
         cfg["launch_buttons"]["binderhub_url"] = launch["binder"]
         cfg["launch_buttons"]["jupyterhub_url"] = launch["hub"]
         cfg["repository"] = {"url": launch["repo"], "branch": launch["branch"], "path_to_book": ""}
+        cfg["parse"]["myst_substitutions"]["launch"] = landing_links(launch)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(yaml.safe_dump(cfg, sort_keys=False), encoding="utf-8")
     return path
