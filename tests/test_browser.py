@@ -259,6 +259,36 @@ def test_explorer_is_usable_from_the_keyboard_alone(app_url, browser):
         page.close()
 
 
+def test_explorer_page_has_no_serious_or_critical_accessibility_violation(app_url, browser):
+    """axe-core (book/package-lock.json) on the Voila page once its widgets are up: the
+    template names each slider's handle and gives the figure its alt text (ipywidgets does
+    neither: aria-input-field-name and image-alt otherwise)."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    import publish
+    try:
+        publish.npm_assets()
+    except publish.PublishError as exc:
+        if REQUIRED:
+            raise
+        pytest.skip(str(exc))
+    page = _recording_page(browser)
+    try:
+        page.goto(app_url, timeout=60_000)
+        page.wait_for_selector(".flexarm-metrics-box table", timeout=60_000)
+        page.wait_for_selector("img.flexarm-figure[alt]", timeout=60_000)
+        page.wait_for_function("() => { const h = [...document.querySelectorAll('.noUi-handle')]; "
+                               "return h.length >= 5 && h.every(e => e.getAttribute('aria-label')); }")
+        assert page.get_attribute(".flexarm-delta-ms .noUi-handle", "aria-label") == "δ [ms]"
+        page.add_script_tag(path=str(publish.NODE / "axe-core" / "axe.min.js"))
+        found = page.evaluate("""async () => (await axe.run(document, {resultTypes: ['violations']})).violations
+            .filter(v => ['serious', 'critical'].includes(v.impact))
+            .map(v => v.id + ': ' + v.nodes.slice(0, 3).map(n => n.target.join(' ')).join(', '))""")
+        assert found == []
+        assert page.outside == []
+    finally:
+        page.close()
+
+
 def _first_render(browser, url):
     """Seconds from navigation to the explorer's figure on screen."""
     page = _recording_page(browser)
