@@ -22,7 +22,6 @@ __all__ = ["DATA_DIR", "FIELDS", "ParameterError", "PLAUSIBLE", "ArmParameters",
            "available_parameter_sets", "load_parameters", "load_controller_settings"]
 
 
-
 def _data_dir() -> Path:
     """Where the shipped parameter sets and scenarios are.
 
