@@ -203,6 +203,7 @@ def _deck_alt_text(body: str, nb: dict, stem: str, table: dict) -> str:
 
 
 def slides(out: Path = OUT / "slides") -> Path:
+    import deck
     import nbformat
     from nbconvert import SlidesExporter
     from traitlets.config import Config
@@ -226,6 +227,8 @@ def slides(out: Path = OUT / "slides") -> Path:
     c.SlidesExporter.jquery_url = "assets/jquery.min.js"
     c.SlidesExporter.require_js_url = "assets/require.js"
     c.SlidesExporter.mathjax_url = "assets/mathjax2/MathJax.js?config=TeX-AMS_CHTML-full,Safe"
+    c.TagRemovePreprocessor.enabled = True              # long code shows only its output (tools/deck.py)
+    c.TagRemovePreprocessor.remove_input_tags = {deck.HIDE_INPUT}
     exporter = SlidesExporter(config=c)
     table = alt_text.load_table()
     links = []
@@ -234,8 +237,9 @@ def slides(out: Path = OUT / "slides") -> Path:
         missing = alt_text.problems(raw, nb.stem, table)
         if missing:
             raise PublishError("; ".join(missing))
-        body, _ = exporter.from_notebook_node(nbformat.reads(json.dumps(alt_text.apply(raw, nb.stem, table)), 4))
-        body = _deck_alt_text(body, raw, nb.stem, table)
+        lecture = nbformat.reads(json.dumps(deck.lecture(alt_text.apply(raw, nb.stem, table))), as_version=4)
+        body, _ = exporter.from_notebook_node(lecture)
+        body = _deck_alt_text(deck.finish(body), raw, nb.stem, table)
         # nbconvert's reveal template always imports mermaid.js from a CDN (the URL is not a
         # configurable trait); the course has no mermaid diagrams, so the import is removed
         body, n = re.subn(r"<script type=\"module\">\s*import mermaid from [^<]*</script>", "", body)

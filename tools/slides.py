@@ -7,20 +7,24 @@ One rule set, so every deck has the same shape and a lecturer can still edit a c
 hand in JupyterLab (Property Inspector) afterwards:
 
 * the opening cell (title, prerequisites, objectives, time) is the title slide;
-* each ``##`` section starts a slide, each exercise a sub-slide;
+* each ``##`` section starts a slide (also when a cell opens with the previous exercise's
+  solution), each exercise a sub-slide;
 * a markdown cell with a display equation (a derivation) is a sub-slide of its section;
 * a code cell that draws a figure is a sub-slide (one figure per slide); other outputs follow
   on the slide they belong to;
 * the answer of a "predict then run" exercise (tools/folding.py) is a sub-slide of its own, so
   the class predicts before the next key press shows it;
-* verdicts (``**Verdict``) become speaker notes; solutions (``<details>``), the students' stubs,
-  the hidden solution cells and the import cell are skipped;
+* verdicts (``**Verdict``) become speaker notes; solutions (``<details>``), the students' stubs
+  and the hidden solution cells are skipped; the set-up cell (imports, the model) is a sub-slide
+  right after the title slide, so that in RISE the lecturer runs it first and every later code
+  cell shown finds what it needs (tests/test_course_structure.py checks that statically);
 * "Key takeaways" is the last slide.
 
 Only cell metadata changes; sources and outputs are untouched (nbval is unaffected).
 """
 from __future__ import annotations
 
+import re
 import sys
 
 import nbrules
@@ -31,10 +35,12 @@ def slide_type(cell: dict, index_of_first_code: int, i: int, answers=()) -> str:
     src = "".join(cell["source"]).lstrip()
     tags = cell.get("metadata", {}).get("tags", [])
     if cell["cell_type"] == "markdown":
-        if i == 0 or src.startswith("# ") or src.startswith("## "):
+        if src.startswith("<details>"):                # a solution; what follows it may be a section
+            src = re.sub(r"<details>.*?</details>", "", src, flags=re.S).strip()
+            if not src:
+                return "skip"
+        if i == 0 or re.search(r"^#{1,2} ", src, re.M):
             return "slide"
-        if src.startswith("<details>"):
-            return "skip"
         if src.startswith("### Exercise"):
             return "subslide"
         if "**Verdict" in src:
@@ -42,7 +48,9 @@ def slide_type(cell: dict, index_of_first_code: int, i: int, answers=()) -> str:
         if "$$" in src:
             return "subslide"
         return "-"
-    if i == index_of_first_code or "solution" in tags or "# your code here" in src:
+    if i == index_of_first_code:                     # the set-up: RISE shows it after the title
+        return "subslide"                             # slide, so the lecturer runs it first
+    if "solution" in tags or "# your code here" in src:
         return "skip"
     images = any("image/png" in o.get("data", {}) for o in cell.get("outputs", []))
     return "subslide" if images or i in answers else "-"
