@@ -6,6 +6,16 @@
 # style's, and change with it): what is plotted against what, and what the reader should see.
 # One text per cell (myst-nb gives it to every image of that cell): describe all it draws.
 
+00_the_paper:
+  7e658145: >-
+    Sketch titled "single-link flexible arm, seen from above (horizontal plane)": a round hub at
+    the left, labelled hub I_h and angle y'(0, t), with a curved arrow for the torque u + d acting
+    on it. From the hub a bent beam rises to the upper right, labelled with EI, rho A, length l
+    and its modes phi_i(x), omega_i, zeta_i; a dashed straight line from the hub marks the rigid
+    rotation q_0, and a dotted horizontal line the target direction. A small square near the root
+    of the beam is the strain sensor, and a dot at the free end is the tip, at
+    l q_0 + sum_i phi_i(l) q_i.
+
 01_beam_modes:
   24d4efd1: >-
     Line plot of the scaled characteristic function against lambda = beta l from 0 to about 13,
@@ -163,9 +173,9 @@
     Three maps of the estimate's overshoot divided by the step size for a 0.3 N m step, over
     delta of 0.5, 1, 2 and 4 ms (horizontal) and Taylor order 0 to 3 (vertical), with the value
     written in each cell, on a linear scale from 0 to 3. Left, step at 1 s (on a sample instant),
-    no guard: the overshoot equals the order, 0, 1, 2 and 3, at every delta. Middle, step at
-    1.0003 s (between samples), no guard: order 0 has none, higher orders 0.4 to 2.7, growing
-    with delta and order. Right, step at 1.0003 s with a 0.05 N m guard: at most 0.15 anywhere.
+    no guard: no overshoot for orders 0 to 2, and 0.67 for order 3 at every delta. Middle, step
+    at 1.0003 s (between samples), no guard: none except order 3 at 2 and 4 ms (0.07 and 0.37).
+    Right, step at 1.0003 s with a 0.05 N m guard: no overshoot anywhere.
 
 07_successors_and_robustness:
   d4ea26b7: >-
