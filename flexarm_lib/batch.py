@@ -33,22 +33,25 @@ import numbers
 import numpy as np
 import scipy.linalg
 
-from ._checks import check_memory, finite_number
+from ._checks import check_memory, finite_number, integer
 from .controllers import DigitalController
 from .disturbances import Constant, Sine, Step, disturbance_from_spec
-from .exceptions import FlexarmError
+from .exceptions import FlexarmError, MissingAttributeError, UnknownNameError
 from .metrics import METRICS, WindowAccumulator, held_system, period_gramians, step_correction
 from .progress import Progress
 from .scenarios import Scenario, get_scenario
 from .simulator import DIVERGENCE_LIMIT, augmented, zoh
 
-__all__ = ["BATCH_METRICS", "SWEEP_METRICS", "DISTURBANCE_AXES", "SweepError", "BatchResult",
+__all__ = ["BATCH_METRICS", "SWEEP_METRICS", "DISTURBANCE_AXES", "SweepError", "BatchKeyError",
+           "BatchAttributeError", "BatchResult",
            "SweepResult", "WindowAccumulator", "run_batch", "sweep"]
 
 #: metrics of every batch case, each an array over the grid: those of a single run
 #: (:data:`flexarm_lib.metrics.METRICS`, one definition each, see :mod:`flexarm_lib.metrics`)
 BATCH_METRICS = METRICS
 SWEEP_METRICS = BATCH_METRICS
+#: metrics that are validity flags (1.0 or 0.0): kept where a run diverged, not set to NaN
+_FLAGS = ("aliased", "beyond_small_deflection")
 #: grid axes that set a field of the scenario's one disturbance part, -> (part classes, field)
 DISTURBANCE_AXES = {"amplitude": ((Sine, Step, Constant), "amplitude"),
                     "frequency_hz": ((Sine,), "omega"),
@@ -61,6 +64,14 @@ _CHUNK = 128
 
 class SweepError(FlexarmError):
     """Bad batch or sweep input."""
+
+
+class BatchKeyError(SweepError, UnknownNameError):
+    """A metric, axis or grid value a batch result does not have (also a ``KeyError``)."""
+
+
+class BatchAttributeError(SweepError, MissingAttributeError):
+    """An attribute, axis or setting a batch result does not have (also an ``AttributeError``)."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -82,6 +93,13 @@ class BatchResult:
         :mod:`flexarm_lib.metrics`). NaN where the run diverged.
     diverged : ndarray of bool, the grid's shape
         True where a state exceeded the divergence limit: the controller stopped working.
+    aliased : ndarray of bool, the grid's shape
+        True where a disturbance sine lies above the Nyquist frequency pi / delta: the
+        estimator sees an aliased, slower signal (:func:`~flexarm_lib.metrics.aliased`).
+    beyond_small_deflection : ndarray of bool, the grid's shape
+        True where the elastic tip deflection at a sample anywhere in the run exceeds
+        :data:`~flexarm_lib.metrics.SMALL_DEFLECTION` times the length: outside the linear
+        model, read the numbers as a sign of failure (:func:`~flexarm_lib.metrics.beyond_small_deflection`).
     scenario : str
     settings : dict
         The settings every case shares (each scenario field that is not an axis, and the
@@ -95,10 +113,12 @@ class BatchResult:
     scenario: str
     settings: dict
     window: tuple
+    aliased: np.ndarray | None = None
+    beyond_small_deflection: np.ndarray | None = None
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name not in self.metrics:
-            raise KeyError(f"unknown metric {name!r}; available: {', '.join(self.metrics)}")
+            raise BatchKeyError(f"unknown metric {name!r}; available: {', '.join(self.metrics)}")
         return self.metrics[name]
 
     def __getattr__(self, name: str):
@@ -108,7 +128,7 @@ class BatchResult:
         settings = self.__dict__.get("settings", {})
         if name in settings:
             return settings[name]
-        raise AttributeError(f"BatchResult has no attribute, axis or setting {name!r}; axes: "
+        raise BatchAttributeError(f"BatchResult has no attribute, axis or setting {name!r}; axes: "
                              f"{', '.join(axes)}")
 
     @property
@@ -128,11 +148,14 @@ class BatchResult:
             index.append(_position(name, vals, values[name]))
         unknown = set(values) - set(self.axes)
         if unknown:
-            raise KeyError(f"unknown axis {sorted(unknown)}; axes: {', '.join(self.axes)}")
+            raise BatchKeyError(f"unknown axis {sorted(unknown)}; axes: {', '.join(self.axes)}")
         idx = tuple(index)
+        flag = lambda v: None if v is None else v[idx]
         return BatchResult(axes=axes, metrics={k: v[idx] for k, v in self.metrics.items()},
                            diverged=self.diverged[idx], scenario=self.scenario,
-                           settings={**self.settings, **values}, window=self.window)
+                           settings={**self.settings, **values}, window=self.window,
+                           aliased=flag(self.aliased),
+                           beyond_small_deflection=flag(self.beyond_small_deflection))
 
     def to_frame(self) -> np.ndarray:
         """One row per case: a numpy record array with a column per axis, per metric and
@@ -145,6 +168,9 @@ class BatchResult:
                 columns[name] = v.astype(float)
         columns.update({name: v.ravel() for name, v in self.metrics.items()})
         columns["diverged"] = self.diverged.ravel()
+        for name in ("aliased", "beyond_small_deflection"):
+            if getattr(self, name) is not None:
+                columns[name] = getattr(self, name).ravel()
         return np.rec.fromarrays(list(columns.values()), names=list(columns))
 
     def plot(self, metric: str = "vibration_rms", **kwargs):
@@ -164,17 +190,42 @@ def _position(name, values, value):
         if isinstance(v, numbers.Real) and isinstance(value, numbers.Real) and \
                 not isinstance(v, bool) and math.isclose(float(v), float(value), rel_tol=1e-9, abs_tol=0.0):
             return i
-    raise KeyError(f"{name} = {value!r} is not on the grid; values: {list(values)}")
+    raise BatchKeyError(f"{name} = {value!r} is not on the grid; values: {list(values)}")
 
 
 # --------------------------------------------------------------------------------------------
 # cases
 # --------------------------------------------------------------------------------------------
+def _axis_length(name, values) -> int:
+    """The number of cases an axis holds, without converting it (a huge axis is refused by
+    the memory estimate before anything is built)."""
+    if isinstance(values, np.ndarray):
+        return 1 if values.ndim == 0 else int(values.shape[0])
+    if isinstance(values, (str, bytes, dict)) or not hasattr(values, "__len__"):
+        return 1
+    return len(values)
+
+
 def _axis_values(name, values):
-    arr = list(np.atleast_1d(np.asarray(values, dtype=object)).ravel()) \
-        if not isinstance(values, (str, dict)) else [values]
+    """The cases of one axis: the elements of the top-level sequence, each one case, never
+    unpacked further: ``{"c": [(1, 0.8931, 1, 1), (2, 0.8931, 2, 2)]}`` is two surfaces, a
+    disturbance value that is a list of specs is one summed disturbance. A single value (a
+    number, a string, a dict) is an axis of one case."""
+    if name == "window":
+        raise SweepError("'window' cannot be an axis: a batch's metrics share one window; pass "
+                         "it as a fixed setting, run_batch(..., window=(t0, t1)) [s], or run one "
+                         "batch per window")
+    if isinstance(values, np.ndarray):
+        arr = [values.item()] if values.ndim == 0 else list(values)
+    elif isinstance(values, (str, bytes, dict)) or not hasattr(values, "__iter__"):
+        arr = [values]
+    else:
+        arr = list(values)
     if not arr:
         raise SweepError(f"the axis {name!r} needs at least one value")
+    arr = [v.item() if isinstance(v, np.generic) else
+           tuple(v.tolist()) if isinstance(v, np.ndarray) else
+           tuple(v) if isinstance(v, list) and name != "disturbance" else v for v in arr]
     if name in _RANGES:
         lo, hi, unit = _RANGES[name]
         arr = [finite_number(name, v, SweepError, lo=lo, hi=hi, unit=unit) for v in arr]
@@ -183,8 +234,30 @@ def _axis_values(name, values):
     if all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in arr):
         return np.array(arr, dtype=float)
     out = np.empty(len(arr), dtype=object)
-    out[:] = arr
+    for i, v in enumerate(arr):
+        out[i] = v
     return out
+
+
+def _check_controller_settings(base: Scenario, axes: dict) -> None:
+    """Refuse an axis that no controller of the batch reads (declared by each class's
+    ``scenario_settings``): its cases would be identical without a word. (A fixed setting
+    the controller ignores is one case, labelled by its controller: kept, so that one set of
+    settings can be passed to every controller.)"""
+    from .controllers import CONTROLLERS
+    names = [str(c) for c in axes["controller"]] if "controller" in axes else [base.controller]
+    classes = [CONTROLLERS[n] for n in names if n in CONTROLLERS]
+    declared = [getattr(cls, "scenario_settings", None) for cls in classes]
+    if not classes or any(d is None for d in declared):
+        return                          # a class that declares nothing: nothing to check
+    readers = lambda cls: getattr(cls, "scenario_settings", ())
+    known = set().union(*(readers(cls) for cls in CONTROLLERS.values()))
+    for name in axes:
+        if name in known and not any(name in d for d in declared):
+            raise SweepError(f"{name!r} is an axis of this batch, but "
+                             f"{' and '.join(names)} ignore{'s' if len(names) == 1 else ''} it: "
+                             f"every case would be the same. It is read by "
+                             f"{', '.join(n for n, c in CONTROLLERS.items() if name in readers(c))}")
 
 
 def _with_disturbance_setting(dist, name, value):
@@ -265,6 +338,10 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
     if not isinstance(grid, dict) or not grid:
         raise SweepError("grid must be a non-empty dict of axis name -> values, e.g. "
                          "{'delta': [1e-3, 2e-3], 'frequency_hz': [4.15, 10.0]}")
+    overlap = set(grid) & set(settings) if isinstance(grid, dict) else set()
+    if overlap:
+        raise SweepError(f"{sorted(overlap)} is both an axis and a fixed setting of this batch; "
+                         f"give it in one place only (as an axis: a list of its values)")
     if isinstance(scenario, Scenario):
         fixed = dict(settings)
         if "disturbance" in fixed:
@@ -279,10 +356,18 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
     if unknown:
         raise SweepError(f"unknown axis {sorted(unknown)}; an axis is a scenario setting "
                          f"({', '.join(sorted(field_names))}) or {', '.join(DISTURBANCE_AXES)}")
+    lengths = [_axis_length(axis, values) for axis, values in grid.items()]
+    n_cases = math.prod(lengths)
+    na_ = 2 * base.plant_modes + 2 + max(base.disturbance.n_states, 2)
+    check_memory(8.0 * n_cases * (na_**2 + (_CHUNK + 2) * (na_ + 4) + 60),
+                 f"a batch of {' x '.join(map(str, lengths))} = {n_cases} cases",
+                 "use fewer values per axis (or split the grid into several batches)")
     axes = {axis: _axis_values(axis, values) for axis, values in grid.items()}
+    _check_controller_settings(base, axes)
     shape = tuple(len(v) for v in axes.values())
     n_cases = int(np.prod(shape))
-    modes = max([base.plant_modes] + [int(v) for v in axes.get("plant_modes", [])])
+    modes = max([base.plant_modes] + [integer("plant_modes", v, 1, 50, SweepError)
+                                      for v in axes.get("plant_modes", [])])
     na_ = 2 * modes + 2 + max(base.disturbance.n_states, 2)
     check_memory(8.0 * n_cases * (na_**2 + (_CHUNK + 2) * (na_ + 4) + 60),
                  f"a batch of {' x '.join(map(str, shape))} = {n_cases} cases",
@@ -304,22 +389,28 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
         groups.setdefault(key, []).append(i)
     metrics = {m: np.full(n_cases, np.nan) for m in BATCH_METRICS}
     diverged = np.zeros(n_cases, dtype=bool)
+    beyond = np.zeros(n_cases, dtype=bool)
+    aliased = np.array([c.disturbance.max_frequency > math.pi / c.delta for c in cases])
     counts = np.array([math.floor(c.t_final / c.delta + 1e-9) for c in cases])
     work = float(np.sum(counts))
     steps = sum(int(counts[idx].max()) for idx in groups.values())
-    with Progress(steps, f"batch {' x '.join(map(str, shape))}", progress,
+    # the bar counts one unit per case set up (its matrix exponentials) and one per sample step
+    with Progress(steps + n_cases, f"batch {' x '.join(map(str, shape))}", progress,
                   work / 4e6 + steps * 4e-5) as bar:
         done = 0
         for idx in groups.values():
             out, div = _run_group([cases[i] for i in idx], [built[i] for i in idx], bar, done)
-            done += int(counts[idx].max())
+            done += int(counts[idx].max()) + len(idx)
             for m in BATCH_METRICS:
-                metrics[m][idx] = np.where(div, np.nan, out[m])
+                metrics[m][idx] = out[m] if m in _FLAGS else np.where(div, np.nan, out[m])
             diverged[idx] = div
+            beyond[idx] = out["beyond_small_deflection"] > 0.5
     return BatchResult(axes=axes, metrics={m: v.reshape(shape) for m, v in metrics.items()},
                        diverged=diverged.reshape(shape), scenario=name,
                        settings=_shared_settings(base, axes),
-                       window=base.window if "window" not in axes else None)
+                       window=base.window if "window" not in axes else None,
+                       aliased=aliased.reshape(shape),
+                       beyond_small_deflection=beyond.reshape(shape))
 
 
 def _shared_settings(base: Scenario, axes: dict) -> dict:
@@ -331,7 +422,8 @@ def _shared_settings(base: Scenario, axes: dict) -> dict:
 
 
 def _run_group(cases, built, bar, done):
-    """One group of cases of one structure; returns (metrics per case, diverged per case)."""
+    """One group of cases of one structure; returns (metrics per case, diverged per case, the
+    largest elastic tip deflection at a sample of the whole run per case [m])."""
     plant = built[0][0]
     n, ne = plant.n_states, built[0][3].n_states
     na_ = n + ne
@@ -354,15 +446,21 @@ def _run_group(cases, built, bar, done):
     rows = None
     Q = np.empty((nc, 4, nw, nw))
     gramians: dict = {}
+    memo: dict = {}          # cases that share delta and exosystem share their exponentials
     for i, ((_, ctl, x0, dist), d) in enumerate(zip(built, dd)):
         M = augmented(plant.A, plant.B, dist)
-        Phi[i], Gam[i] = zoh(M, B_aug, d)
+        zkey = (float(d), M.tobytes())
+        if zkey not in memo:
+            memo[zkey] = zoh(M, B_aug, d)
+        Phi[i], Gam[i] = memo[zkey]
         Mw, rows = held_system(plant.A, plant.B, np.asarray(ctl.surface.c, dtype=float), C_vib,
                                C_tip, dist.generator(), dist.output())
         key = (d, tuple(ctl.surface.c), dist.generator().tobytes(), dist.output().tobytes())
         if key not in gramians:                      # cases that differ only in the law share it
             gramians[key] = period_gramians(Mw, rows, d)
         Q[i] = gramians[key]
+        if i % 64 == 63:
+            bar.update(done + i + 1)
         X[i, :n], X[i, n:] = x0, dist.state(0.0)
         seen = set()
         for k, tau, col in dist.step_events(d, int(counts[i])):
@@ -426,7 +524,7 @@ def _run_group(cases, built, bar, done):
                     diverged[:na] |= bad
                     X[:na][bad] = 0.0
                 k += L
-                bar.update(done + k)
+                bar.update(done + nc + k)
     out = acc.result(counts)
     inverse = np.empty(nc, dtype=int)
     inverse[order] = np.arange(nc)

@@ -147,6 +147,27 @@ def window_indices(window, delta, n_periods: int) -> tuple[int, int]:
     return k0, k1
 
 
+def _window_mask(t, window):
+    """The samples of ``t`` [s] inside the half-open window [t0, t1) (for a fine grid, e.g. the
+    sensors' modal RMS); refuses a window that is not two finite times t0 < t1, or that holds
+    no sample of the run."""
+    t = np.asarray(t, dtype=float)
+    if window is None:
+        return np.ones_like(t, dtype=bool)
+    try:
+        lo, hi = (float(v) for v in window)
+    except (TypeError, ValueError):
+        raise MetricsError(f"window must be two times (t0, t1) in s, got {window!r}") from None
+    if isinstance(window, str) or not (math.isfinite(lo) and math.isfinite(hi)) or not lo < hi:
+        raise MetricsError(f"window must be two finite times t0 < t1 in s, got {window!r}")
+    mask = (t >= lo) & (t < hi)
+    if not mask.any():
+        span = f"{t[0]:.3g}..{t[-1]:.3g} s" if t.size else "no samples"
+        raise MetricsError(f"window {window} s contains no sample of the run ({span}); choose a "
+                           f"window inside the run")
+    return mask
+
+
 def held_system(A, B, c, C_vib, C_tip, G, h):
     """The inter-sample system w' = M w, w = [x; z; u; d_est], and its output rows.
 

@@ -103,8 +103,8 @@ def test_design_surface_with_poles_too_fast(cm):
 
 
 @pytest.mark.parametrize("kwargs, phrase", [
-    (dict(amplitude=0.5, omega=26.0, delta=-1e-3), "delta must be finite and > 0"),
-    (dict(amplitude=0.5, omega=-26.0, delta=1e-3), "omega must be finite and >= 0"),
+    (dict(amplitude=0.5, omega=26.0, delta=-1e-3), "'delta' must be > 0 s"),
+    (dict(amplitude=0.5, omega=-26.0, delta=1e-3), "'omega' must be >= 0 rad/s"),
     (dict(amplitude="0.5", omega=26.0, delta=1e-3), "'amplitude' must be a number"),
 ])
 def test_error_law_refuses_nonsense(kwargs, phrase):
@@ -271,3 +271,117 @@ def test_reproduce_out_on_a_file(tmp_path, capsys):
     for out in (f, f / "sub"):
         assert main(["reproduce", "--out", str(out)]) == 2
         assert "is a file, not a folder" in capsys.readouterr().err
+
+
+def test_cached_models_cannot_be_corrupted():
+    """Issue 24 item 2: the scenarios' cache hands every run the same plant; an in-place change
+    of its arrays must be refused, and later runs must give what they gave before."""
+    before = fl.run_scenario("fig5", t_final=1.0).metrics(window=(0.5, 1.0))["vibration_rms"]
+    plant, ctl, _, _ = fl.get_scenario("fig5").build()
+    for name in ("A", "B", "C", "omega", "zeta", "slope_at_hub", "tip_deflection"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(plant, name)[0] *= 4
+    with pytest.raises(ValueError, match="read-only"):
+        plant.A[3, 2] *= 4
+    with pytest.raises(ValueError, match="read-only"):
+        ctl.model.B[1, 0] = 0.0
+    with pytest.raises(ValueError, match="read-only"):
+        plant.modes.coefficients[0, 0] = 0.0
+    after = fl.run_scenario("fig5", t_final=1.0).metrics(window=(0.5, 1.0))["vibration_rms"]
+    assert after == before
+    # a copy is the way to experiment, and it is writable
+    A = plant.A.copy()
+    A[3, 2] *= 4
+    assert A[3, 2] == 4 * plant.A[3, 2]
+
+
+def _peak_bytes(call):
+    """Peak memory traced while ``call`` runs (numpy reports its buffers to tracemalloc)."""
+    import tracemalloc
+    tracemalloc.start()
+    try:
+        call()
+    finally:
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+    return peak
+
+
+def test_a_huge_batch_is_refused_before_it_converts_its_axes():
+    """Issue 24 item 5: a 5e7-case batch was refused only after 100 s and 2.9 GB (the axes were
+    converted case by case first). The estimate now comes from the axes' lengths: a view of
+    5e7 values (no memory of its own) is refused with almost nothing allocated."""
+    k = np.broadcast_to(0.45, (50_000_000,))
+    def call():
+        with pytest.raises(fl.SizeError, match="50000000 cases"):
+            fl.run_batch("fig5", {"k": k}, t_final=0.5, window=(0.25, 0.5))
+    assert _peak_bytes(call) < 20e6
+
+
+def test_the_error_law_on_a_huge_grid_is_refused_before_it_allocates():
+    omega = np.broadcast_to(26.0, (50_000_000,))       # peaked at 7.2 GB
+    def call():
+        with pytest.raises(fl.SizeError, match="error law on 50000000 points"):
+            fl.estimation_error_law(0.5, omega, 1e-3)
+    assert _peak_bytes(call) < 20e6
+    # a small grid still runs and agrees with the closed form of the hold error (A x)^2/24
+    x = 26.0 * 1e-3
+    hold = fl.estimation_error_law(0.5, np.array([26.0]), 1e-3)["hold"][0]
+    assert hold == pytest.approx(0.5 * x / math.sqrt(24), rel=1e-3)
+
+
+@pytest.mark.parametrize("raw", ["nan", "inf", "0", "-1", "", "lots"])
+def test_a_memory_budget_that_is_not_a_positive_number_is_refused(raw, monkeypatch):
+    """NaN (and inf) switched every size check off: needed > nan is always False."""
+    monkeypatch.setenv("FLEXARM_MEMORY_LIMIT_GB", raw)
+    with pytest.raises(fl.SizeError, match="FLEXARM_MEMORY_LIMIT_GB must be a positive"):
+        fl.run_scenario("fig5", t_final=0.1)
+
+
+def test_progress_on_a_terminal_is_one_rewritten_line():
+    import io
+    stream = io.StringIO()
+    with Progress(200, "batch 200", show=None, estimate_s=100.0, stream=stream) as p:
+        for done in range(0, 201, 1):
+            p.update(done)
+    text = stream.getvalue()
+    assert text.endswith("100 %\n") and text.count("\n") == 1        # one line, rewritten
+    assert text.count("\r") == 102             # once per per cent (0..100), and the closing line
+    quiet = io.StringIO()
+    with Progress(200, "short", show=None, estimate_s=0.1, stream=quiet) as p:
+        p.update(100)
+    assert quiet.getvalue() == ""                                     # short work: no bar
+
+
+def test_a_long_batch_reports_progress_through_setup_and_steps(monkeypatch):
+    """Issue 24 item 9: a 60 000-case batch ran 198 s without a bar; the setup of the cases
+    (their matrix exponentials) was not counted at all."""
+    import io
+
+    from flexarm_lib import batch
+    seen = []
+
+    class Recorder(Progress):
+        def __init__(self, total, label, show=None, estimate_s=0.0, threshold=2.0, stream=None):
+            super().__init__(total, label, None, 100.0, threshold, io.StringIO())
+            seen.append(self)
+
+        def update(self, done):
+            super().update(done)
+            self.values = getattr(self, "values", []) + [done]
+
+    monkeypatch.setattr(batch, "Progress", Recorder)
+    fl.run_batch("fig5", {"k": list(np.linspace(0.3, 0.6, 200))}, t_final=0.2, window=(0.1, 0.2))
+    (bar,) = seen
+    assert bar.values == sorted(bar.values)
+    assert bar.values[0] < 200 < bar.values[-1] == bar.total == 200 + 200    # setup, then steps
+    assert bar.stream.getvalue().endswith("100 %\n")
+
+
+def test_modal_rms_refuses_a_window_outside_the_run():
+    plant = fl.arm_model(fl.load_parameters("table1_calibrated"), 3)
+    r = fl.run_scenario("fig5", t_final=0.5)
+    with pytest.raises(fl.FlexarmError, match=r"window \(10, 20\) s contains no sample"):
+        fl.modal_rms(r, plant, (10, 20))                  # was NaN
+    inside = fl.modal_rms(r, plant, (0.1, 0.5))
+    assert inside.shape == (3,) and np.all(np.isfinite(inside)) and np.all(inside > 0)
