@@ -5,13 +5,14 @@ Needs npm (for the pinned JavaScript, once), Chromium and, for the handout's fir
 poppler's pdftoppm; each missing tool skips the tests that need it, and says so, unless
 FLEXARM_REQUIRE_BROWSER=1 (CI), where a missing tool is a failure.
 """
+import html
 import os
 import re
 import shutil
 import subprocess
 import sys
 from pathlib import Path
-from urllib.parse import urlparse
+from urllib.parse import parse_qs, urlparse
 
 import pytest
 
@@ -21,6 +22,8 @@ import publish  # noqa: E402
 
 REQUIRED = os.environ.get("FLEXARM_REQUIRE_BROWSER") == "1"
 NOTEBOOKS = [p.stem for p in publish.NOTEBOOKS]
+# the site is built as `make site REPO_URL=... HUB_URL=...` builds it: with launch buttons
+REPO_URL, HUB_URL = "https://github.com/OWNER/REPO", "https://hub.example.edu"
 
 
 def _need(ok, why):
@@ -37,7 +40,7 @@ def built(tmp_path_factory):
           "npm is not installed (needed once for the pinned MathJax and reveal.js)")
     _need(Path(publish.CHROMIUM).exists(), f"no Chromium at {publish.CHROMIUM}")
     out = tmp_path_factory.mktemp("published")
-    site = publish.site(out / "site")
+    site = publish.site(out / "site", repo_url=REPO_URL, hub_url=HUB_URL)
     slides = publish.slides(out / "slides")
     handout = publish.handout(out / "handout", site_dir=site)
     return {"site": site, "slides": slides, "handout": handout}
@@ -270,6 +273,155 @@ def test_handout_pdfs(built, tmp_path):
     assert pixels.shape[0] > pixels.shape[1] > 200          # an A4 page, portrait
     assert (pixels < 128).mean() > 0.01, "the first page is blank"
 
+
+def _launch_links(page_html):
+    """The href of every link of the page, unescaped."""
+    return [html.unescape(h) for h in re.findall(r'<a [^>]*href="([^"]+)"', page_html)]
+
+
+def test_every_notebook_page_has_binder_and_jupyterhub_launch_buttons(built):
+    """The URLs follow the documented patterns: Binder's /v2/gh/OWNER/REPO/BRANCH?urlpath=...
+    (mybinder.org docs) and nbgitpuller's /hub/user-redirect/git-pull?repo=&branch=&urlpath=
+    with the repository pulled into a folder named after it (nbgitpuller docs)."""
+    for stem in NOTEBOOKS:
+        page = (built["site"] / "notebooks" / f"{stem}.html").read_text(encoding="utf-8")
+        assert "dropdown-launch-buttons" in page, f"{stem}: no launch menu"
+        links = _launch_links(page)
+        binder = f"https://mybinder.org/v2/gh/OWNER/REPO/main?urlpath=lab/tree/notebooks/{stem}.ipynb"
+        assert binder in links, f"{stem}: no Binder button to {binder}"
+        hub = [urlparse(h) for h in links if h.startswith(HUB_URL)]
+        assert len(hub) == 1, f"{stem}: JupyterHub buttons {hub}"
+        assert hub[0].path == "/hub/user-redirect/git-pull"
+        assert parse_qs(hub[0].query) == {"repo": [REPO_URL], "branch": ["main"],
+                                          "urlpath": [f"lab/tree/REPO/notebooks/{stem}.ipynb"]}
+    # the landing page links to the course, to the explorer page (Voila) and to the hub
+    landing = _launch_links((built["site"] / "book" / "index.html").read_text(encoding="utf-8"))
+    binder = "https://mybinder.org/v2/gh/OWNER/REPO/main?urlpath="
+    assert binder + "lab/tree/student/00_the_paper.ipynb" in landing
+    assert binder + "voila/render/app/explorer.ipynb" in landing
+    hub = [urlparse(h) for h in landing if h.startswith(HUB_URL)]
+    assert [parse_qs(h.query)["urlpath"] for h in hub] == [["lab/tree/REPO/notebooks/00_the_paper.ipynb"]]
+    # the footer names both licences on every page
+    for page in [built["site"] / "book" / "index.html"] + sorted((built["site"] / "notebooks").glob("*.html")):
+        text = page.read_text(encoding="utf-8")
+        assert "CC BY 4.0" in text and "BSD-3-Clause" in text, f"{page.name}: no licence in the footer"
+
+
+def test_launch_settings_without_a_repository_put_no_button(tmp_path, monkeypatch):
+    import yaml
+    for var in ("REPO_URL", "HUB_URL", "BINDER_URL", "REPO_BRANCH"):
+        monkeypatch.delenv(var, raising=False)
+    cfg = yaml.safe_load(publish.site_config(tmp_path / "c.yml").read_text())
+    assert cfg["launch_buttons"]["binderhub_url"] == "" and "repository" not in cfg
+    assert "REPO_URL" in cfg["parse"]["myst_substitutions"]["launch"]
+    monkeypatch.setenv("REPO_URL", REPO_URL)
+    monkeypatch.setenv("HUB_URL", HUB_URL + "/")
+    cfg = yaml.safe_load(publish.site_config(tmp_path / "c.yml").read_text())
+    assert cfg["launch_buttons"]["binderhub_url"] == "https://mybinder.org"
+    assert cfg["launch_buttons"]["jupyterhub_url"] == HUB_URL
+    assert cfg["repository"]["url"] == REPO_URL and cfg["sphinx"]["recursive_update"] is True
+
+
+@pytest.mark.parametrize("repo, hub, says", [
+    ("github.com/OWNER/REPO", "", "REPO_URL must be a GitHub repository"),
+    ("https://gitlab.example/OWNER", "", "REPO_URL must be a GitHub repository"),
+    ("", "https://hub.example.edu", "HUB_URL needs REPO_URL"),
+    (REPO_URL, "hub.example.edu", "HUB_URL must be a JupyterHub address"),
+])
+def test_launch_settings_refuse_what_makes_no_working_link(repo, hub, says):
+    with pytest.raises(publish.PublishError, match=says):
+        publish.launch_settings(repo, hub)
+
+
+# --------------------------------------------------------------------------------- alt text
+import json  # noqa: E402
+
+import alt_text  # noqa: E402
+
+ALL_NOTEBOOKS = sorted((publish.ROOT / "notebooks").glob("*.ipynb")) + sorted((publish.ROOT / "app").glob("*.ipynb"))
+
+
+@pytest.mark.parametrize("path", ALL_NOTEBOOKS, ids=lambda p: p.stem)
+def test_every_figure_of_every_notebook_has_an_alt_text(path):
+    """A new figure without a text in book/alt_text.yml fails here (and stops the site build);
+    a text whose cell no longer draws a figure fails too."""
+    nb = json.loads(path.read_text(encoding="utf-8"))
+    table = alt_text.load_table()
+    assert alt_text.problems(nb, path.stem, table) == []
+    for cid in alt_text.figure_cells(nb):
+        text = table[path.stem][cid]
+        assert len(text) >= 80, f"{path.stem} {cid}: say what the figure shows, not only what it is"
+        assert not re.search(r"\.(png|svg|jpe?g)\b|^figure$", text, re.I), f"{path.stem} {cid}: {text!r}"
+
+
+def test_alt_text_table_names_only_notebooks_that_exist():
+    assert set(alt_text.load_table()) <= {p.stem for p in ALL_NOTEBOOKS}
+
+
+def test_a_figure_without_text_is_reported_and_apply_writes_myst_nb_metadata():
+    nb = {"cells": [{"cell_type": "code", "id": "abc", "metadata": {}, "source": "",
+                     "outputs": [{"output_type": "display_data", "metadata": {},
+                                  "data": {"image/png": "iVBOR", "text/plain": "<Figure>"}}]}]}
+    assert alt_text.problems(nb, "99_x", {}) == [
+        "99_x: cell abc shows a figure but book/alt_text.yml has no text for it"]
+    assert "shows no figure" in alt_text.problems({"cells": []}, "99_x", {"99_x": {"abc": "t"}})[0]
+    done = alt_text.apply(nb, "99_x", {"99_x": {"abc": "a sine"}})
+    assert done["cells"][0]["metadata"]["mystnb"] == {"image": {"alt": "a sine"}}
+    assert done["cells"][0]["outputs"][0]["metadata"]["image/png"] == {"alt": "a sine"}
+    assert nb["cells"][0]["metadata"] == {}, "the notebook itself is not changed"
+
+
+def test_site_and_decks_give_every_figure_its_alt_text(built):
+    table = alt_text.load_table()
+    for stem in NOTEBOOKS:
+        page = (built["site"] / "notebooks" / f"{stem}.html").read_text(encoding="utf-8")
+        # the notebook's figures (Sphinx copies them to _images/; the theme's logos are elsewhere)
+        figures = [tag for tag in re.findall(r"<img [^>]*>", page) if 'src="../_images/' in tag]
+        alts = [html.unescape(a) for tag in figures for a in re.findall(r'alt="([^"]*)"', tag)]
+        assert len(alts) == len(figures), f"{stem}: {len(figures) - len(alts)} figure(s) without alt"
+        assert sorted(alts) == sorted(table.get(stem, {}).values()), stem
+        deck = (built["slides"] / f"{stem}.slides.html").read_text(encoding="utf-8")
+        deck_alts = {html.unescape(a) for a in re.findall(r'<img [^>]*alt="([^"]*)"', deck)}
+        assert deck_alts <= set(table.get(stem, {}).values())
+        assert len(re.findall(r"<img ", deck)) == len(re.findall(r'<img [^>]*alt="[^"]+"', deck)), stem
+        assert publish.NBCONVERT_NO_ALT not in deck
+
+
+# ------------------------------------------------------------------------------ axe-core
+_AXE_RUN = """async () => (await axe.run(document, {resultTypes: ['violations']})).violations
+    .filter(v => ['serious', 'critical'].includes(v.impact))
+    .map(v => v.id + ' (' + v.impact + '): ' + v.nodes.slice(0, 3).map(n => n.target.join(' ')).join(', '))"""
+
+
+def _axe(page, path):
+    _open(page, path)
+    page.evaluate("() => window.MathJax && MathJax.startup ? MathJax.startup.promise.then(() => true) : true")
+    page.add_script_tag(path=str(publish.NODE / "axe-core" / "axe.min.js"))
+    return page.evaluate(_AXE_RUN)
+
+
+def test_every_site_page_has_no_serious_or_critical_accessibility_violation(built, page):
+    """axe-core (book/package-lock.json) on every page of the site, launch buttons included
+    (WCAG 2.1 A and AA rules and axe's best practices). The root index.html is only a redirect
+    to book/index.html, which is checked."""
+    site = built["site"]
+    pages = sorted(p for p in site.rglob("*.html")
+                   if "_static" not in p.relative_to(site).parts and p != site / "index.html")
+    assert len(pages) >= len(NOTEBOOKS) + 3           # the notebooks, the landing page, search, index
+    found = {str(p.relative_to(site)): v for p in pages if (v := _axe(page, p))}
+    assert found == {}
+
+
+def test_the_accessibility_check_can_fail(built, page):
+    """The same check on a page given an unlabelled slider reports it (axe rule 'label')."""
+    target = built["site"] / "notebooks" / "00_the_paper.html"
+    broken = target.with_name("axe_control.html")
+    text = target.read_text(encoding="utf-8")
+    broken.write_text(text.replace("<main", '<input type="range"><main', 1), encoding="utf-8")
+    try:
+        assert any(v.startswith("label (critical)") for v in _axe(page, broken))
+    finally:
+        broken.unlink()
 
 def _letters(text):
     return re.sub(r"[^A-Za-z0-9]", "", text)

@@ -8,10 +8,12 @@ Every JavaScript asset comes from npm packages pinned in book/package-lock.json 
 ``npm ci`` into book/node_modules) and is copied next to the pages that use it; nothing is
 fetched from a CDN when the pages are opened. The notebooks are published as committed:
 executed, with the outputs nbval checks. ``make site``, ``make slides`` and ``make handout`` call
-this script; set REPO_URL (a public repository URL) to put Binder launch buttons on the site.
+this script; set REPO_URL (a public repository URL), and HUB_URL for a JupyterHub, to put launch buttons
+on the site.
 """
 from __future__ import annotations
 
+import html
 import json
 import os
 import re
@@ -20,8 +22,12 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from urllib.parse import urlencode
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tools"))
+import alt_text  # noqa: E402
+
 BOOK = ROOT / "book"
 NODE = BOOK / "node_modules"
 OUT = ROOT / "out"
@@ -58,7 +64,90 @@ def _size(path: Path) -> str:
 
 
 # ------------------------------------------------------------------------------------- site
-def site(out: Path = OUT / "site") -> Path:
+#: markup of the theme (sphinx-book-theme 1.3, pydata-sphinx-theme) and myst-nb that axe-core
+#: reports as serious (label-content-name-mismatch: a button's aria-label that does not contain
+#: its visible text, so a speech-input user saying "Search Ctrl K" or "Show code cell source"
+#: misses it), and a label the stored animation output of notebook 06 lacks (made before
+#: flexarm_lib.animation labelled its slider). Each fix lets the visible text name the control.
+ACCESSIBILITY_FIXES = (
+    (r'(<button class="btn search-button-field search-button__button[^"]*"[^>]*?) aria-label="Search"', r"\1"),
+    (r'(<button class="[^"]*theme-switch-button[^"]*"[^>]*?) aria-label="Color mode"', r"\1"),
+    (r'<summary aria-label="Toggle hidden content">', "<summary>"),
+    (r'<input type="range"(?![^>]*aria-label)', '<input type="range" aria-label="animation time"'),
+)
+
+
+def accessible(page: str) -> str:
+    """A built page with :data:`ACCESSIBILITY_FIXES` applied (tests/test_publish.py runs
+    axe-core on every page)."""
+    for pattern, repl in ACCESSIBILITY_FIXES:
+        page = re.sub(pattern, repl, page)
+    return page
+
+
+def launch_settings(repo_url: str | None = None, hub_url: str | None = None) -> dict:
+    """Where the launch buttons point: REPO_URL (a public GitHub repository), REPO_BRANCH
+    (default main), BINDER_URL (default https://mybinder.org) and HUB_URL (a JupyterHub with
+    nbgitpuller; no JupyterHub button without it), from the arguments or the environment."""
+    env = os.environ
+    repo = (repo_url if repo_url is not None else env.get("REPO_URL", "")).strip().rstrip("/")
+    hub = (hub_url if hub_url is not None else env.get("HUB_URL", "")).strip().rstrip("/")
+    if repo and not re.fullmatch(r"https://github\.com/[\w.-]+/[\w.-]+", repo):
+        raise PublishError(f"REPO_URL must be a GitHub repository, https://github.com/OWNER/REPO; got {repo!r}")
+    if hub and not re.fullmatch(r"https?://[^\s/]+(/[^\s]*)?", hub):
+        raise PublishError(f"HUB_URL must be a JupyterHub address, https://hub.example.edu; got {hub!r}")
+    if hub and not repo:
+        raise PublishError("HUB_URL needs REPO_URL too: nbgitpuller pulls the course from that repository")
+    return {"repo": repo, "hub": hub, "branch": env.get("REPO_BRANCH", "").strip() or "main",
+            "binder": env.get("BINDER_URL", "").strip().rstrip("/") or "https://mybinder.org"}
+
+
+def landing_links(launch: dict) -> str:
+    """The landing page's sentence with the launch links: the course (the students' edition
+    binder/postBuild writes) and the explorer page (Voila) on Binder, the course on the hub.
+    Raw HTML anchors: a Markdown link in a MyST substitution comes out with its ``&`` escaped
+    twice, which breaks nbgitpuller's query."""
+    org_repo = launch["repo"].removeprefix("https://github.com/")
+    binder = f"{launch['binder']}/v2/gh/{org_repo}/{launch['branch']}"
+
+    def a(url, text):
+        return f'<a href="{html.escape(url, quote=True)}">{text}</a>'
+    links = [a(f"{binder}?urlpath=lab/tree/student/00_the_paper.ipynb", "the course on Binder"),
+             a(f"{binder}?urlpath=voila/render/app/explorer.ipynb", "the explorer page alone")]
+    if launch["hub"]:
+        query = urlencode({"repo": launch["repo"], "branch": launch["branch"],
+                           "urlpath": f"lab/tree/{org_repo.split('/')[1]}/notebooks/00_the_paper.ipynb"})
+        links.append(a(f"{launch['hub']}/hub/user-redirect/git-pull?{query}", "the course on your JupyterHub"))
+    return ("Or launch " + ", or ".join(links)
+            + "; every notebook page has its own launch buttons (the rocket at the top).")
+
+
+def site_config(path: Path, repo_url: str | None = None, hub_url: str | None = None) -> Path:
+    """book/_config.yml with the launch settings of :func:`launch_settings` filled in, written to
+    ``path``. The book's ``sphinx.config.html_theme_options`` are merged into the options Jupyter
+    Book derives from ``launch_buttons``, ``repository`` and ``html`` because the book sets
+    ``sphinx.recursive_update`` (without it they would replace them: no launch button, no footer).
+    """
+    import yaml
+
+    cfg = yaml.safe_load((BOOK / "_config.yml").read_text(encoding="utf-8"))
+    if cfg.get("sphinx", {}).get("recursive_update") is not True:
+        raise PublishError("book/_config.yml: sphinx.recursive_update must be true, or its "
+                           "html_theme_options replace the launch buttons and the footer")
+    launch = launch_settings(repo_url, hub_url)
+    if launch["repo"]:
+        cfg["launch_buttons"]["binderhub_url"] = launch["binder"]
+        cfg["launch_buttons"]["jupyterhub_url"] = launch["hub"]
+        cfg["repository"] = {"url": launch["repo"], "branch": launch["branch"], "path_to_book": ""}
+        cfg["parse"]["myst_substitutions"]["launch"] = landing_links(launch)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False), encoding="utf-8")
+    return path
+
+
+def site(out: Path = OUT / "site", repo_url: str | None = None, hub_url: str | None = None) -> Path:
+    """The static site in ``out``; launch buttons when a repository is given (see
+    :func:`launch_settings`)."""
     t0 = time.monotonic()
     npm_assets()
     assets = OUT / "site-assets"
@@ -66,13 +155,7 @@ def site(out: Path = OUT / "site") -> Path:
     mj = NODE / "mathjax" / "es5"                      # MathJax 3: one component and its fonts
     _copy(mj / "tex-chtml.js", assets / "mathjax" / "tex-chtml.js")
     _copy(mj / "output" / "chtml" / "fonts" / "woff-v2", assets / "mathjax" / "output" / "chtml" / "fonts" / "woff-v2")
-    config = BOOK / "_config.yml"
-    repo = os.environ.get("REPO_URL", "").strip()
-    if repo:                                           # launch buttons only for a real repository
-        text = config.read_text().replace('binderhub_url: ""', 'binderhub_url: "https://mybinder.org"')
-        text += f"\nrepository:\n  url: {repo}\n  branch: main\n"
-        config = OUT / "site-config.yml"
-        config.write_text(text)
+    config = site_config(OUT / "site-config.yml", repo_url, hub_url)
     build = OUT / "site-build"
     shutil.rmtree(build, ignore_errors=True)
     jb = Path(sys.executable).with_name("jupyter-book")
@@ -81,11 +164,44 @@ def site(out: Path = OUT / "site") -> Path:
                    cwd=ROOT, check=True)
     shutil.rmtree(out, ignore_errors=True)
     shutil.copytree(build / "_build" / "html", out)
+    for page in out.rglob("*.html"):
+        page.write_text(accessible(page.read_text(encoding="utf-8")), encoding="utf-8")
     print(f"site: {out / 'index.html'} ({_size(out)}, {time.monotonic() - t0:.0f} s)")
     return out
 
 
 # ----------------------------------------------------------------------------------- slides
+#: what nbconvert's template writes as every image's alt text when it has none
+NBCONVERT_NO_ALT = "No description has been provided for this image"
+
+
+def _deck_alt_text(body: str, nb: dict, stem: str, table: dict) -> str:
+    """The deck with each figure's alt text on its <img>, in place of nbconvert's placeholder
+    (nbconvert's HTML exporter gives every image without one :data:`NBCONVERT_NO_ALT`)."""
+    texts, by_data = table.get(stem, {}), {}
+    for cell in nb["cells"]:
+        for out in cell.get("outputs", []):
+            data = out.get("data", {}).get("image/png")
+            if data is not None:
+                by_data["".join(data).strip()[:200]] = texts[cell["id"]]
+
+    def with_alt(match):
+        tag = match.group(0)
+        src = re.search(r'src="data:image/png;base64,([^"]{1,200})', tag)
+        alt = by_data.get(src.group(1)[:200]) if src else None
+        if alt is None:
+            return tag
+        tag = re.sub(r'\s+alt="[^"]*"', "", tag)
+        return tag.replace("<img ", f'<img alt="{html.escape(alt, quote=True)}" ', 1)
+
+    body = re.sub(r"<img [^>]*>", with_alt, body)
+    tags = re.findall(r"<img [^>]{0,300}", body)
+    bare = [t for t in tags if "alt=" not in t or NBCONVERT_NO_ALT in t]
+    if bare:
+        raise PublishError(f"{stem}: {len(bare)} image(s) in the deck without alt text: {bare[0][:80]}")
+    return body
+
+
 def slides(out: Path = OUT / "slides") -> Path:
     import deck
     import nbformat
@@ -114,11 +230,16 @@ def slides(out: Path = OUT / "slides") -> Path:
     c.TagRemovePreprocessor.enabled = True              # long code shows only its output (tools/deck.py)
     c.TagRemovePreprocessor.remove_input_tags = {deck.HIDE_INPUT}
     exporter = SlidesExporter(config=c)
+    table = alt_text.load_table()
     links = []
     for nb in NOTEBOOKS:
-        lecture = nbformat.reads(json.dumps(deck.lecture(json.loads(nb.read_text(encoding="utf-8")))), as_version=4)
+        raw = json.loads(nb.read_text(encoding="utf-8"))
+        missing = alt_text.problems(raw, nb.stem, table)
+        if missing:
+            raise PublishError("; ".join(missing))
+        lecture = nbformat.reads(json.dumps(deck.lecture(alt_text.apply(raw, nb.stem, table))), as_version=4)
         body, _ = exporter.from_notebook_node(lecture)
-        body = deck.finish(body)
+        body = _deck_alt_text(deck.finish(body), raw, nb.stem, table)
         # nbconvert's reveal template always imports mermaid.js from a CDN (the URL is not a
         # configurable trait); the course has no mermaid diagrams, so the import is removed
         body, n = re.subn(r"<script type=\"module\">\s*import mermaid from [^<]*</script>", "", body)
@@ -190,7 +311,9 @@ def handout(out: Path = OUT / "handout", site_dir: Path = OUT / "site") -> Path:
                 page.add_style_tag(content=PRINT_CSS)
                 page.evaluate(script)
                 page.emulate_media(media="print")
+                # tagged: the PDF keeps the page's structure, the figures' alt text with it
                 page.pdf(path=str(out / edition / f"{nb.stem}.pdf"), format="A4", print_background=True,
+                         tagged=True, outline=True,
                          margin={"top": "15mm", "bottom": "15mm", "left": "12mm", "right": "12mm"})
                 page.emulate_media(media="screen")
         browser.close()
