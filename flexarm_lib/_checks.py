@@ -8,9 +8,9 @@ import os
 
 from .exceptions import FlexarmError, SizeError
 
-__all__ = ["DEFAULT_MEMORY_LIMIT", "finite_number", "integer", "memory_limit", "real_array",
-           "choice", "instance", "freeze_arrays",
-           "check_memory"]
+__all__ = ["DEFAULT_MEMORY_LIMIT", "DEFAULT_TIME_LIMIT_S", "finite_number", "integer", "memory_limit",
+           "real_array", "choice", "instance", "freeze_arrays", "check_memory", "time_limit",
+           "check_time", "record_cost", "seconds_per_case_step"]
 
 #: default memory budget of one run or sweep [bytes]; FLEXARM_MEMORY_LIMIT_GB overrides it
 DEFAULT_MEMORY_LIMIT = 1e9
@@ -78,6 +78,59 @@ def check_memory(needed: float, what: str, knobs: str) -> None:
             f"{what} would need about {needed / 1e9:.2g} GB, more than the {limit / 1e9:.3g} GB "
             f"allowed: {knobs}. (Raise the limit with the environment variable "
             f"FLEXARM_MEMORY_LIMIT_GB if this machine has the memory.)")
+
+
+#: the default time budget of one batch [s]: a few minutes, FLEXARM_TIME_LIMIT_S to change it
+DEFAULT_TIME_LIMIT_S = 300.0
+#: seconds per case-step (one case advanced by one sampling period) of a batch: the prior is
+#: benchmarks/bench.py's 32 x 32 map on an idle 2-core machine (about 370 ns), rounded up; each
+#: batch of this session that runs long enough to time replaces it by what it took here
+_SECONDS_PER_CASE_STEP = {"batch": 4e-7}
+
+
+def time_limit() -> float:
+    """The time budget [s] of one batch: :data:`DEFAULT_TIME_LIMIT_S`, or FLEXARM_TIME_LIMIT_S."""
+    raw = os.environ.get("FLEXARM_TIME_LIMIT_S")
+    if raw is None:
+        return DEFAULT_TIME_LIMIT_S
+    try:
+        seconds = float(raw)
+    except ValueError:
+        seconds = math.nan
+    if not (math.isfinite(seconds) and seconds > 0):
+        raise SizeError(f"the environment variable FLEXARM_TIME_LIMIT_S must be a positive, finite "
+                        f"number of seconds (e.g. 600), got {raw!r}; unset it for the default "
+                        f"{DEFAULT_TIME_LIMIT_S:g} s")
+    return seconds
+
+
+def seconds_per_case_step(kind: str = "batch") -> float:
+    """The cost of one case-step [s]: measured in this session, or the benchmark's prior."""
+    return _SECONDS_PER_CASE_STEP[kind]
+
+
+def record_cost(kind: str, seconds: float, case_steps: float) -> None:
+    """Remember what ``case_steps`` case-steps took (runs shorter than 0.5 s are not timed)."""
+    if seconds >= 0.5 and case_steps > 0:
+        _SECONDS_PER_CASE_STEP[kind] = seconds / case_steps
+
+
+def check_time(case_steps: float, what: str, knobs: str, allow_long: bool, kind: str = "batch") -> float:
+    """Refuse work estimated above the time budget, before it starts; return the estimate [s].
+
+    The estimate is ``case_steps`` times :func:`seconds_per_case_step`. ``allow_long=True``
+    runs it anyway (long work shows a progress bar)."""
+    if not isinstance(allow_long, bool):
+        raise SizeError(f"allow_long must be True or False, got {allow_long!r}")
+    estimate = float(case_steps) * seconds_per_case_step(kind)
+    limit = time_limit()
+    if estimate > limit and not allow_long:
+        raise SizeError(
+            f"{what} would take about {estimate / 60:.3g} min ({case_steps:.3g} case-steps at "
+            f"{1e9 * seconds_per_case_step(kind):.0f} ns each on this machine), more than the "
+            f"{limit:g} s allowed: {knobs}. Pass allow_long=True to run it anyway, or raise the "
+            f"limit with the environment variable FLEXARM_TIME_LIMIT_S.")
+    return estimate
 
 
 def freeze_arrays(obj) -> None:

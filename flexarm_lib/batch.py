@@ -29,11 +29,12 @@ import dataclasses
 import itertools
 import math
 import numbers
+import time
 
 import numpy as np
 import scipy.linalg
 
-from ._checks import check_memory, finite_number, integer
+from ._checks import check_memory, check_time, finite_number, integer, record_cost
 from .controllers import DigitalController
 from .disturbances import Constant, Sine, Step, disturbance_from_spec
 from .exceptions import FlexarmError, MissingAttributeError, UnknownNameError
@@ -292,7 +293,8 @@ def _case(base: Scenario, point: dict) -> Scenario:
 # --------------------------------------------------------------------------------------------
 # the batch runner
 # --------------------------------------------------------------------------------------------
-def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) -> BatchResult:
+def run_batch(scenario, grid: dict, progress: bool | None = None, allow_long: bool = False,
+              **settings) -> BatchResult:
     """Run an experiment over a grid of named axes, all cases at once.
 
     Parameters
@@ -308,6 +310,10 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
         ``frequency_hz`` [Hz] and ``phase`` of a sine, ``t_start`` [s] of a step.
     progress : bool or None
         Show a progress bar; None (default): in a notebook, for a batch estimated above 2 s.
+    allow_long : bool
+        Run a batch estimated above the time budget (``FLEXARM_TIME_LIMIT_S``, default 300 s)
+        instead of refusing it. The estimate is the number of case-steps times the cost per
+        case-step measured by the session's earlier batches.
     **settings
         Fixed settings of every case, as for :func:`~flexarm_lib.scenarios.run_scenario`
         (``disturbance={"kind": "step", "amplitude": 0.3, "t_start": 1.0}``, ``t_final`` ...).
@@ -323,7 +329,9 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
     ScenarioError, DisturbanceError
         For a setting a single run would refuse (the case is validated as a Scenario).
     SizeError
-        For a grid whose arrays would exceed the memory budget, before anything is allocated.
+        For a grid whose arrays would exceed the memory budget, before anything is allocated,
+        or whose run is estimated above the time budget (unless ``allow_long``), before any case
+        is built.
 
     Examples
     --------
@@ -379,6 +387,11 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
                          "be batched; run it with simulate(), which integrates it by quadrature")
     if any(c.delta > c.t_final for c in cases):
         raise SweepError("every delta must be <= t_final (the run holds no whole period)")
+    counts = np.array([math.floor(c.t_final / c.delta + 1e-9) for c in cases])
+    work = float(np.sum(counts))
+    check_time(work, f"a batch of {' x '.join(map(str, shape))} = {n_cases} cases",
+               "shorten t_final, lengthen delta, or use fewer values per axis", allow_long)
+    started = time.perf_counter()
     built = [c.build() for c in cases]
     groups: dict = {}
     for i, (plant, ctl, _, dist) in enumerate(built):
@@ -391,8 +404,6 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
     diverged = np.zeros(n_cases, dtype=bool)
     beyond = np.zeros(n_cases, dtype=bool)
     aliased = np.array([c.disturbance.max_frequency > math.pi / c.delta for c in cases])
-    counts = np.array([math.floor(c.t_final / c.delta + 1e-9) for c in cases])
-    work = float(np.sum(counts))
     steps = sum(int(counts[idx].max()) for idx in groups.values())
     # the bar counts one unit per case set up (its matrix exponentials) and one per sample step
     with Progress(steps + n_cases, f"batch {' x '.join(map(str, shape))}", progress,
@@ -405,6 +416,7 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, **settings) ->
                 metrics[m][idx] = out[m] if m in _FLAGS else np.where(div, np.nan, out[m])
             diverged[idx] = div
             beyond[idx] = out["beyond_small_deflection"] > 0.5
+    record_cost("batch", time.perf_counter() - started, work)
     return BatchResult(axes=axes, metrics={m: v.reshape(shape) for m, v in metrics.items()},
                        diverged=diverged.reshape(shape), scenario=name,
                        settings=_shared_settings(base, axes),

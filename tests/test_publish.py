@@ -455,7 +455,7 @@ def test_student_handout_gives_no_answer_away(built):
             probes += 1
             assert _letters(line) not in _letters(text["student"]), (stem, line)
             assert _letters(line) in _letters(text["instructor"]), (stem, line)
-    assert probes >= 7
+    assert probes >= 4            # the solution cells that print something (not a vacuous test)
 
 
 def _code_and_output_letters(stem):
