@@ -78,8 +78,37 @@ def _text_height(text: str) -> int:
             height += {1: 70, 2: 56, 3: 46}.get(len(m.group(1)), 40)
             continue
         plain = re.sub(r"\$[^$]*\$", "xxxxx", line)           # inline math: about five characters
+        if line.startswith("|"):                              # a table row, in the table's type
+            if not re.fullmatch(r"[|\s:-]+", line):
+                height += _row_height(plain)
+            continue
         height += TEXT_LINE * max(1, -(-len(plain) // TEXT_CHARS))
     return height + 12
+
+
+ROW_LINE, ROW_CHARS, TABLE_ROWS = 22, 70, 8           # a table row's line, its text a line, rows a slide
+
+
+def _row_height(row: str) -> int:
+    """Estimated height in px of one table row: its widest cell wraps in a column about a
+    third of the slide wide."""
+    cells = [c.strip() for c in row.strip().strip("|").split("|")]
+    widest = max((len(c) for c in cells), default=0)
+    return ROW_LINE * max(1, -(-widest * len(cells) // (ROW_CHARS * 2))) + 14
+
+
+def _split_table(block: str) -> list[str]:
+    """A markdown table of more than :data:`TABLE_ROWS` rows as several tables, each with the
+    header repeated (one per slide); any other block as itself."""
+    lines = block.split("\n")
+    rows = [i for i, ln in enumerate(lines) if ln.startswith("|")]
+    if len(rows) <= TABLE_ROWS + 2 or rows != list(range(rows[0], rows[-1] + 1)):
+        return [block]
+    before, head, body, after = lines[:rows[0]], lines[rows[0]:rows[0] + 2], lines[rows[0] + 2:rows[-1] + 1], \
+        lines[rows[-1] + 1:]
+    parts = [head + body[i:i + TABLE_ROWS] for i in range(0, len(body), TABLE_ROWS)]
+    parts[0], parts[-1] = before + parts[0], parts[-1] + after
+    return ["\n".join(part) for part in parts]
 
 
 def _blocks(text: str) -> list[str]:
@@ -106,7 +135,7 @@ def _blocks(text: str) -> list[str]:
             merged[-1] += "\n\n" + block
         else:
             merged.append(block)
-    return merged
+    return [piece for block in merged for piece in _split_table(block)]
 
 
 def _png_height(data: str, largest: int) -> int:
@@ -132,6 +161,10 @@ def _output_lines(cell: dict) -> tuple[int, int]:
             images += _png_height(data["image/png"], SHORT_MAX if SHORT_FIGURE in tags else IMAGE_MAX) + 10
             continue
         text = "".join(out.get("text", "")) or "".join(data.get("text/plain", "")) if "text/html" not in data else ""
+        if "text/markdown" in data:
+            images += sum(_row_height(r) for r in "".join(data["text/markdown"]).split("\n")
+                          if r.startswith("|") and not re.fullmatch(r"[|\s:-]+", r))
+            continue
         if "text/html" in data:
             lines += min(25, "".join(data["text/html"]).count("<tr") + 2)
         lines += sum(max(1, -(-len(ln) // chars)) for ln in text.split("\n") if text)
@@ -166,6 +199,14 @@ def _fit_code(cell: dict) -> list[dict]:
     lines, images = _output_lines(cell)
     if images and lines and _code_height(cell) > BUDGET:
         tags.append(SHORT_FIGURE)
+    tables = [o for o in cell.get("outputs", []) if "text/markdown" in o.get("data", {})]
+    if tables and _code_height(cell) > BUDGET:   # a long printed table: one slide per part
+        parts = _split_table("".join(tables[0]["data"]["text/markdown"]).strip())
+        tables[0]["data"] = {"text/markdown": parts[0]}
+        return [cell] + [{"cell_type": "code", "id": f"{cell.get('id', 'cell')}-part{k}", "execution_count": None,
+                          "source": "", "metadata": {"tags": [HIDE_INPUT], "slideshow": {"slide_type": "subslide"}},
+                          "outputs": [{"output_type": "display_data", "metadata": {},
+                                       "data": {"text/markdown": part}}]} for k, part in enumerate(parts[1:], 1)]
     if _code_height(cell) <= BUDGET or images:
         return [cell]
     scale = SMALL["deck-small"] if "deck-small" in tags else 1.0
