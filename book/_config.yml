@@ -15,6 +15,8 @@ parse:
   myst_substitutions:
     # the landing page's launch links (book/index.md); tools/publish.py writes them for a REPO_URL
     launch: "A copy of this site built with `make site REPO_URL=...` has launch buttons on every notebook page."
+    # the table of decks and handouts (tools/publish.py writes it from the notebooks)
+    decks: ""
 
 html:
   use_repository_button: false

@@ -138,6 +138,35 @@ def test_raw_tex_pattern_finds_what_it_is_for():
     assert _raw_tex("a price of 12 euros, a file name_with underscore") == []
 
 
+def test_site_pages_are_clean_and_fit_1280(built, page):
+    """No console error on any page (the thebe snippet was included twice), no test marker shown
+    to readers, and no code block or printed output scrolling sideways at 1280 px."""
+    errors = []
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    pages = [built["site"] / "book" / "index.html"] + [built["site"] / "notebooks" / f"{s}.html" for s in NOTEBOOKS]
+    for path in pages:
+        errors.clear()
+        _open(page, path)
+        page.wait_for_timeout(300)
+        assert errors == [], f"{path.name}: console errors {errors[:3]}"
+        assert "NBVAL_IGNORE_OUTPUT" not in page.inner_text("main"), path.name
+        wide = page.evaluate("() => [...document.querySelectorAll('main pre')]"
+                             ".filter(e => e.scrollWidth > e.clientWidth + 1).map(e => e.textContent.slice(0, 50))")
+        assert wide == [], f"{path.name}: {len(wide)} code blocks scroll sideways, e.g. {wide[:2]}"
+
+
+def test_landing_page_links_every_deck_and_both_handouts(built, page):
+    _open(page, built["site"] / "index.html")
+    page.wait_for_url("**/book/index.html")
+    page.wait_for_load_state("load")
+    hrefs = page.evaluate("() => [...document.querySelectorAll('main a')].map(a => a.href)")
+    for stem in NOTEBOOKS:
+        for target in (built["slides"] / f"{stem}.slides.html", built["handout"] / "student" / f"{stem}.pdf",
+                       built["handout"] / "instructor" / f"{stem}.pdf"):
+            assert target.as_uri() in hrefs, target
+            assert target.exists()
+
+
 def test_solutions_are_closed_until_opened(built, page):
     _open(page, built["site"] / "notebooks" / "03_sliding_mode_control.html")
     details = page.locator("main details")

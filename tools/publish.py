@@ -77,6 +77,39 @@ ACCESSIBILITY_FIXES = (
 )
 
 
+#: what the site's pages carry that a reader does not need: sphinx-thebe's set-up (the course
+#: runs no code in the browser, and the theme includes the snippet twice: a console error,
+#: "Identifier 'THEBE_JS_URL' has already been declared"), and the test markers of nbval
+#: (the cell is still checked: the marker is in the notebook)
+CLEAN_UPS = (
+    (r'\s*<script>const THEBE_JS_URL = [^<]*</script>', ""),
+    (r'\s*<script async="async" src="[^"]*sphinx-thebe\.js[^"]*"></script>', ""),
+    (r'<span class="c1"># NBVAL_IGNORE_OUTPUT</span>\n', ""),
+)
+#: long code lines and printed tables wrap inside the page instead of scrolling sideways
+SITE_CSS = ("<style>div.highlight pre, div.cell_output pre { white-space: pre-wrap; "
+            "overflow-wrap: anywhere; }</style>")
+
+
+def polished(page: str) -> str:
+    """A built page with :data:`CLEAN_UPS` applied and :data:`SITE_CSS` in its head."""
+    for pattern, repl in CLEAN_UPS:
+        page = re.sub(pattern, repl, page)
+    return page.replace("</head>", SITE_CSS + "</head>", 1)
+
+
+def deck_links() -> str:
+    """The landing page's table of each notebook's deck and handouts (the folders that
+    ``make slides`` and ``make handout`` write beside the site's)."""
+    rows = ["| notebook | slides | handout |", "|---|---|---|"]
+    for nb in NOTEBOOKS:
+        title = json.loads(nb.read_text(encoding="utf-8"))["cells"][0]["source"][0].lstrip("# ").strip()
+        rows.append(f"| {title} | <a href=\"../../slides/{nb.stem}.slides.html\">deck</a> | "
+                    f"<a href=\"../../handout/student/{nb.stem}.pdf\">student</a>, "
+                    f"<a href=\"../../handout/instructor/{nb.stem}.pdf\">instructor</a> |")
+    return "\n".join(rows)
+
+
 def accessible(page: str) -> str:
     """A built page with :data:`ACCESSIBILITY_FIXES` applied (tests/test_publish.py runs
     axe-core on every page)."""
@@ -135,6 +168,7 @@ def site_config(path: Path, repo_url: str | None = None, hub_url: str | None = N
         raise PublishError("book/_config.yml: sphinx.recursive_update must be true, or its "
                            "html_theme_options replace the launch buttons and the footer")
     launch = launch_settings(repo_url, hub_url)
+    cfg["parse"]["myst_substitutions"]["decks"] = deck_links()
     if launch["repo"]:
         cfg["launch_buttons"]["binderhub_url"] = launch["binder"]
         cfg["launch_buttons"]["jupyterhub_url"] = launch["hub"]
@@ -165,7 +199,7 @@ def site(out: Path = OUT / "site", repo_url: str | None = None, hub_url: str | N
     shutil.rmtree(out, ignore_errors=True)
     shutil.copytree(build / "_build" / "html", out)
     for page in out.rglob("*.html"):
-        page.write_text(accessible(page.read_text(encoding="utf-8")), encoding="utf-8")
+        page.write_text(polished(accessible(page.read_text(encoding="utf-8"))), encoding="utf-8")
     print(f"site: {out / 'index.html'} ({_size(out)}, {time.monotonic() - t0:.0f} s)")
     return out
 
