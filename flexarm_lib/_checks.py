@@ -53,21 +53,26 @@ def integer(name: str, value, lo: int, hi: int, error: type[Exception] = Flexarm
     return int(value)
 
 
+def _positive_env(name: str, default: float, unit: str, example: str) -> float:
+    """A budget from the environment variable ``name`` (a positive, finite number), or ``default``.
+    Anything else is refused: NaN, inf, 0 or a negative would switch every check off (or refuse
+    everything)."""
+    raw = os.environ.get(name)
+    if raw is None:
+        return default
+    try:
+        value = float(raw)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise SizeError(f"the environment variable {name} must be a positive, finite number of "
+                        f"{unit} (e.g. {example}), got {raw!r}; unset it for the default {default:g}")
+    return value
+
+
 def memory_limit() -> float:
     """The memory budget [bytes] of one run or sweep: 1 GB, or FLEXARM_MEMORY_LIMIT_GB."""
-    raw = os.environ.get("FLEXARM_MEMORY_LIMIT_GB")
-    if raw is None:
-        return DEFAULT_MEMORY_LIMIT
-    try:
-        gb = float(raw)
-    except ValueError:
-        gb = math.nan
-    if not (math.isfinite(gb) and gb > 0):
-        # NaN, inf, 0 or a negative would switch every size check off (or refuse everything)
-        raise SizeError(f"the environment variable FLEXARM_MEMORY_LIMIT_GB must be a positive, "
-                        f"finite number of gigabytes (e.g. 4), got {raw!r}; unset it for the "
-                        f"default {DEFAULT_MEMORY_LIMIT / 1e9:g} GB")
-    return gb * 1e9
+    return 1e9 * _positive_env("FLEXARM_MEMORY_LIMIT_GB", DEFAULT_MEMORY_LIMIT / 1e9, "gigabytes", "4")
 
 
 def check_memory(needed: float, what: str, knobs: str) -> None:
@@ -90,18 +95,7 @@ _SECONDS_PER_CASE_STEP = {"batch": 4e-7}
 
 def time_limit() -> float:
     """The time budget [s] of one batch: :data:`DEFAULT_TIME_LIMIT_S`, or FLEXARM_TIME_LIMIT_S."""
-    raw = os.environ.get("FLEXARM_TIME_LIMIT_S")
-    if raw is None:
-        return DEFAULT_TIME_LIMIT_S
-    try:
-        seconds = float(raw)
-    except ValueError:
-        seconds = math.nan
-    if not (math.isfinite(seconds) and seconds > 0):
-        raise SizeError(f"the environment variable FLEXARM_TIME_LIMIT_S must be a positive, finite "
-                        f"number of seconds (e.g. 600), got {raw!r}; unset it for the default "
-                        f"{DEFAULT_TIME_LIMIT_S:g} s")
-    return seconds
+    return _positive_env("FLEXARM_TIME_LIMIT_S", DEFAULT_TIME_LIMIT_S, "seconds", "600")
 
 
 def seconds_per_case_step(kind: str = "batch") -> float:
