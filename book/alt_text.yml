@@ -186,9 +186,10 @@
     1.32 mm for phi_1'(0). Designed surface: 0.05 to 0.07 mm everywhere except I_t x0.75, where
     the run diverges ("div").
   1497e9d2: >-
-    Log-log plot titled "0.5 N m sine, delta = 1 ms, knob 300 rad/s; circles: batch runs": the
+    Log-log plot titled "0.5 N m sine, delta = 1 ms, knob 300 rad/s; markers: batch runs": the
     estimation error RMS at the samples in N m against omega delta from about 5e-4 to 0.25, for
-    SMCDE, DOB, ESO and UDE; lines are each estimator's error law, open circles the simulated
+    SMCDE, DOB, ESO and UDE; lines (solid, dashed, dash-dot, dotted) are each estimator's error
+    law, open markers (circle, square, triangle, diamond) the simulated
     runs, which lie on their lines. SMCDE is lowest, five to ten times below the others (1e-4 to
     0.045 N m); UDE and DOB are close together in the middle, and ESO is highest (1e-3 to
     0.35 N m).
