@@ -35,10 +35,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+from folding import EXERCISE  # the exercise heading, one pattern for the tools
+
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "out" / "assignments"
 NOTEBOOKS = [p for p in sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")) if not p.name.startswith("00")]
-EXERCISE = re.compile(r"^#+\s*Exercise (\d+)\.(\d+) \(([a-z ]+)\)", re.M)
 DETAILS = re.compile(r"<details>\s*<summary>.*?</summary>(.*?)</details>", re.S)
 STUB = "# your code here"
 CHECK = re.compile(r"^exercises\.(check_\w+)\((\w+)\)\s*$", re.M)

@@ -58,6 +58,11 @@ def _copy(src: Path, dst: Path) -> None:
         shutil.copy2(src, dst)
 
 
+def _title(nb: Path) -> str:
+    """A notebook's title: the first line of its opening cell, without the heading mark."""
+    return json.loads(nb.read_text(encoding="utf-8"))["cells"][0]["source"][0].lstrip("# ").strip()
+
+
 def _size(path: Path) -> str:
     total = sum(f.stat().st_size for f in path.rglob("*") if f.is_file())
     return f"{total / 1e6:.1f} MB"
@@ -103,7 +108,7 @@ def deck_links() -> str:
     ``make slides`` and ``make handout`` write beside the site's)."""
     rows = ["| notebook | slides | handout |", "|---|---|---|"]
     for nb in NOTEBOOKS:
-        title = json.loads(nb.read_text(encoding="utf-8"))["cells"][0]["source"][0].lstrip("# ").strip()
+        title = _title(nb)
         rows.append(f"| {title} | <a href=\"../../slides/{nb.stem}.slides.html\">deck</a> | "
                     f"<a href=\"../../handout/student/{nb.stem}.pdf\">student</a>, "
                     f"<a href=\"../../handout/instructor/{nb.stem}.pdf\">instructor</a> |")
@@ -281,7 +286,7 @@ def slides(out: Path = OUT / "slides") -> Path:
             raise PublishError(f"{nb.name}: expected one mermaid import in the deck, found {n}")
         name = f"{nb.stem}.slides.html"
         (out / name).write_text(body, encoding="utf-8")
-        title = json.loads(nb.read_text())["cells"][0]["source"][0].lstrip("# ").strip()
+        title = _title(nb)
         links.append(f'<li><a href="{name}">{title}</a></li>')
     (out / "index.html").write_text(
         "<!doctype html><meta charset='utf-8'><title>Slides: flexible-arm vibration control</title>"
