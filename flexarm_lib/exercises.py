@@ -19,7 +19,8 @@ check_extrapolation            4.3                     ``f(history, order)``, (1
 check_error_law                5.2                     ``f(amplitude, omega, delta, order)``
 check_smcde_step               4.5                     a class: SMCDE's ``step`` (4), (6), (13)-(15)
 check_surface_design           6.1                     ``f(model, poles, c2) -> c``
-check_eso_gains                7.4                     ``f(p, g_delta) -> (l1, l2)``
+check_one_mode_observer        7.3                     a class: the one-mode observer, a ``measure``
+check_eso_gains                7.5                     ``f(p, g_delta) -> (l1, l2)``
 =============================  ======================  ===========================================
 
 Every checker runs the student's code with copies of what it hands over, within a time limit
@@ -58,7 +59,8 @@ from .parameters import load_parameters
 
 __all__ = ["Feedback", "check_characteristic_function", "check_state_space",
            "check_sliding_poles", "check_disturbance_average", "check_extrapolation",
-           "check_error_law", "check_surface_design", "check_eso_gains", "check_smcde_step"]
+           "check_error_law", "check_surface_design", "check_eso_gains", "check_smcde_step",
+           "check_one_mode_observer"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -1018,7 +1020,7 @@ def check_surface_design(f) -> Feedback:
 
 
 # --------------------------------------------------------------------------------------------
-# 7.4  the ESO's gains
+# 7.5  the ESO's gains
 # --------------------------------------------------------------------------------------------
 def _eso_cases():
     """Six fixed cases and four drawn afresh at every check (a table of the fixed cases is not
@@ -1028,9 +1030,9 @@ def _eso_cases():
     return [(p, gd) for p in (0.0, 0.5, 0.9) for gd in (0.075, 0.2)] + fresh
 
 
-@_checker("7.4")
+@_checker("7.5")
 def check_eso_gains(f) -> Feedback:
-    """Exercise 7.4: ``f(p, g_delta) -> (l1, l2)``, the gains of the ESO on the sliding variable
+    """Exercise 7.5: ``f(p, g_delta) -> (l1, l2)``, the gains of the ESO on the sliding variable
     whose error dynamics e(T + delta) = (I - L C) A e(T), A = [[1, g delta], [0, 1]], C = [1, 0],
     L = [l1, l2], have the double pole p.
 
@@ -1038,7 +1040,7 @@ def check_eso_gains(f) -> Feedback:
     determinant) compared with (z - p)^2, on six fixed cases and four drawn at random; then
     the gains drive the library's ESO update on a constant disturbance, which must converge.
     """
-    ex = "7.4"
+    ex = "7.5"
     if f is None:
         return _not_implemented(ex, "the function")
     if not callable(f):
@@ -1206,3 +1208,309 @@ _STEP_HINTS = {
           "surface.equivalent_control_gains(model) (6), switch = sat(s / boundary) for a layer "
           "and sgn(s) for boundary None (fl.controllers.switching)."),
 }
+
+
+# --------------------------------------------------------------------------------------------
+# 7.3  the one-mode observer, written by the student, in the loop
+# --------------------------------------------------------------------------------------------
+#: (flexible modes of the plant, SensorSpec fields, delta [s], disturbance_intensity
+#: [N^2 m^2 / s], torque limit [N m]) of the cases, a run of SMCDE from 0.1 rad under
+#: 0.5 sin(2 pi 4.15 t) N m each. The angle is not quantised (its noise stands for the
+#: encoder's): with a rounding encoder a last-bit difference between two right observers moves
+#: the angle across a count, and the two loops would part for no fault of the student's.
+_OBS_CASES = (
+    (3, dict(encoder_counts=0, angle_noise=5e-5, strain_noise=1e-7), 1e-3, 0.1, None),
+    (1, dict(encoder_counts=0, angle_noise=2e-4, filter_cutoff_hz=None, strain_noise=5e-7, seed=3),
+     2e-3, 10.0, None),
+    (3, dict(encoder_counts=0, angle_noise=1e-5, filter_cutoff_hz=200.0, strain_noise=2e-8, seed=7),
+     5e-4, 0.01, 0.4),
+)
+#: per sample and per entry of the gain, relative: a right observer written another way (the
+#: gain from control.dlqe or from scipy's Riccati solver, another order of the products)
+#: agrees to ~1e-12; a wrong formula is off by per cent at once
+_OBS_RTOL = 1e-6
+_OBS_T = 0.3                       # [s] of each run
+_OBS_STATES = ("q0", "q0'", "q1", "q1'")
+
+
+class _Recorder:
+    """A ``measure`` for fl.simulate that passes the observer's four states on and keeps a copy
+    of each (and, for the library's chain, the sensor readings it took)."""
+
+    def __init__(self, obs, capture_reads: bool = False):
+        self.obs, self.states, self.u_in, self.reads = obs, [], [], []
+        if capture_reads:
+            read = obs.read
+
+            def recording_read(x):
+                out = read(x)
+                self.reads.append(out)
+                return out
+            obs.read = recording_read
+
+    def reset(self):
+        self.states, self.u_in, self.reads = [], [], []
+        if callable(getattr(self.obs, "reset", None)):
+            self.obs.reset()
+
+    def __call__(self, k, x, u_applied=0.0):
+        out = self.obs(k, x, u_applied)
+        self.states.append(np.array(out, dtype=float).ravel() if _states_problem(out) is None else None)
+        self.u_in.append(float(u_applied))
+        return out
+
+
+def _states_problem(value) -> str | None:
+    """Why ``value`` is not the four states (None if it is)."""
+    want = "the four estimated states (q0, q0', q1, q1') as a numpy array or a tuple of 4 floats"
+    if isinstance(value, (str, bytes, dict, set)) or value is None:
+        return f"it returns {_a(type(value).__name__)}; return {want}"
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        return f"it returns {_a(type(value).__name__)} that is not a list of numbers; return {want}"
+    if np.iscomplexobj(arr):
+        return f"it returns complex numbers; return {want} (real)"
+    if arr.dtype.kind not in "fiu":
+        return f"it returns values of dtype {arr.dtype}; return {want}"
+    if arr.size != 4 or arr.ndim > 2:
+        return f"it returns shape {arr.shape}; return {want}"
+    if not np.all(np.isfinite(arr)):
+        return "it returns entries that are not finite (NaN or inf)"
+    return None
+
+
+def _observer_case(modes, spec_fields, delta, qd):
+    """The plant, control model, sensors, the library's one-mode observer and x0 of a case."""
+    from .sensors import SensorChain, SensorSpec
+    params = load_parameters("table1_calibrated")
+    cm, plant = control_model(params), arm_model(params, modes)
+    spec = SensorSpec(**spec_fields)
+    ref = SensorChain(plant, cm, spec, delta, velocity="observer", disturbance_intensity=qd)
+    x0 = np.zeros(plant.n_states)
+    x0[0] = 0.1
+    return plant, cm, spec, ref, x0
+
+
+def _observer_run(plant, cm, obs, x0, delta, limit, twice: bool, capture: bool = False):
+    """SMCDE (Fig. 5 gains, layer 0.05) with ``obs`` as its sensors in fl.simulate, run twice
+    when ``twice`` (the second is judged: reset() must forget the first). Returns the recorder
+    and the result, or the recorder and the text of the divergence (what was recorded up to it
+    is compared)."""
+    from .disturbances import sine_disturbance
+    from .simulator import SimulationError, simulate
+    rec = _Recorder(obs, capture)
+    for _ in range(2 if twice else 1):
+        ctl = SMCDE(cm, boundary=0.05, delta=delta)
+        try:
+            result = simulate(plant, ctl, _OBS_T, x0, sine_disturbance(0.5, 4.15), substeps=1,
+                              measure=rec, torque_limit=limit)
+        except SimulationError as exc:
+            return rec, str(exc)
+    return rec, result
+
+
+def _dominant(plant, cm, obs, delta):
+    from .loop import dominant_eigenvalue
+    return dominant_eigenvalue(plant, SMCDE(cm, boundary=0.05, delta=delta), obs)
+
+
+def _gain_close(M, ref) -> bool:
+    """Entrywise, relative to each entry and to the size of its column (the two columns of the
+    gain differ by five orders of magnitude)."""
+    scale = np.abs(ref).max(axis=0, keepdims=True)
+    return bool(np.all(np.abs(M - ref) <= _OBS_RTOL * np.abs(ref) + 1e-12 * scale))
+
+
+def _slowest(F) -> float:
+    return float(np.abs(np.linalg.eigvals(F)).max())
+
+
+def _gain_feedback(M, ref_chain, setting, A) -> str | None:
+    """None when M is the library's Kalman gain; else what is wrong with it, with the usual
+    mistakes named."""
+    Phi, Gam, C, Mref = ref_chain.obs
+    if _gain_close(M, Mref):
+        return None
+    delta = ref_chain.delta
+    rho = _slowest((np.eye(4) - M @ C) @ Phi)
+    rho_ref = _slowest((np.eye(4) - Mref @ C) @ Phi)
+    flexible = [abs(z) for z in np.linalg.eigvals(Phi) if abs(z) < 1 - 1e-9]
+    rho_plant = max(flexible) if flexible else 1.0
+    tau = lambda r: "never (|z| >= 1)" if r >= 1 else f"{-delta / math.log(r):.3g} s" if r > 0 else "at once"
+    head = (f"with {setting}, your gain self.M gives the error dynamics (I - M C) Phi a slowest pole "
+            f"|z| = {rho:.6g}; the steady-state Kalman gain's is {rho_ref:.6g}.")
+    if _gain_close(M, Phi @ Mref):
+        return (f"with {setting}, your self.M is Phi times the Kalman gain: the gain L of the predictor "
+                "form x(m+1) = Phi x(m) + Gamma u + L (y(m) - C x(m)), which control.dlqe returns. The "
+                "update here corrects the prediction with the current measurement: M = P C^T "
+                "(C P C^T + R)^-1 with dlqe's P (or M = inv(Phi) @ L).")
+    if _gain_close(M, -Mref):
+        return (f"with {setting}, your self.M is minus the Kalman gain: the correction adds M times the "
+                "innovation y - C x_pred, with M = P C^T (C P C^T + R)^-1, no minus sign.")
+    if rho >= 1 and np.all(np.linalg.eigvals(A - M @ C).real < 0):
+        return (head + " Your gain makes the continuous error dynamics A - M C stable but the sampled "
+                "ones unstable: a continuous design (control.lqe, or control.place on A). The observer "
+                "runs once per sample: design it on Phi, Gamma of the zero-order hold (control.dlqe, "
+                "scipy.linalg.solve_discrete_are).")
+    if rho >= 1:
+        return (head + " The observer is unstable: its error grows from sample to sample. The gain "
+                "must be the steady-state Kalman gain of the sampled model, M = P C^T (C P C^T + R)^-1, "
+                "P from the discrete Riccati equation with Phi, C, Q and R.")
+    if rho >= rho_plant:
+        return (head + f" The estimate's error decays in {tau(rho)}, slower than the plant's own mode 1 "
+                f"(|z| = {rho_plant:.6g}, {tau(rho_plant)}): an observer slower than the plant lags "
+                "behind the arm and the controller acts on late states. Poles near 1 are not 'about "
+                "right' for a sampled observer: what counts is -delta / ln|z|, the time constant.")
+    if math.log(rho) > 0.5 * math.log(rho_ref):
+        return (head + f" The estimate's error decays in {tau(rho)}, {math.log(rho_ref) / math.log(rho):.2g} "
+                f"times slower than with the Kalman gain ({tau(rho_ref)}): your noise model trusts the "
+                "model too much. Check Q (the disturbance intensity times delta times Gamma Gamma^T, "
+                "plus the small 1e-14 I) and R, as the exercise's cell gives them.")
+    return (head + " Your observer is stable and faster than the plant, but it is not the Kalman "
+            "gain of the exercise's Q and R (a placed gain, or another noise model, is a valid "
+            "observer but another loop): compute M = P C^T (C P C^T + R)^-1 with P the solution of "
+            "the discrete Riccati equation (control.dlqe(Phi, np.eye(4), C, Q, R) returns it).")
+
+
+def _observer_hint(mine, ref_chain, rec_ref, m) -> str:
+    """At the first sample m where the states part (m >= 1), which usual slip of the update the
+    student's states match, computed from the library's previous estimate and the same
+    reading."""
+    Phi, Gam, C, M = ref_chain.obs
+    if m == 0:
+        return (" At the first sample there is no prediction yet: start at [q0, 0, q1, 0] with q0, q1 "
+                "from the measurements. The checker runs your observer twice and judges the second "
+                "run: reset() must forget the first (fl.SensorChain's reset sets xhat to None).")
+    xprev = rec_ref.states[m - 1]
+    angle, strain = rec_ref.reads[m]
+    q1 = strain / ref_chain.strain_per_q1
+    y = np.array([angle - ref_chain.slope1 * q1, q1])
+    u = rec_ref.u_in[m]
+    pred = Phi @ xprev + Gam * u
+    candidates = (
+        (pred - M @ (y - C @ pred), " Your update subtracts the correction: the innovation y - C x_pred "
+                                    "enters with a plus sign, x = x_pred + M (y - C x_pred)."),
+        (Phi @ xprev + M @ (y - C @ (Phi @ xprev)), " Your prediction leaves out the torque: x_pred = "
+                                                    "Phi x + Gamma u_applied, with the torque applied over "
+                                                    "the last period (the argument u_applied)."),
+        (pred + M @ (y - C @ xprev), " Your innovation compares y with the old estimate: it is y - C x_pred, "
+                                     "the measurement against the prediction."),
+        (xprev + M @ (y - C @ xprev), " Your update has no prediction step: first x_pred = Phi x + Gamma "
+                                      "u_applied, then the correction."),
+    )
+    for cand, hint in candidates:
+        if np.all(np.abs(mine - cand) <= _OBS_RTOL * np.abs(cand) + 1e-12 * np.abs(cand).max()):
+            return hint
+    return (" Predict x_pred = Phi x + Gamma u_applied from your last estimate, then correct "
+            "x = x_pred + M (y - C x_pred) with y = [q0, q1] read at this sample.")
+
+
+@_checker("7.3")
+def check_one_mode_observer(cls) -> Feedback:
+    """Exercise 7.3: a class ``cls(plant, control, spec, delta, disturbance_intensity)``, a
+    ``measure`` for :func:`fl.simulate` (``__call__(k, x, u_applied)`` -> the four estimated
+    states, ``reset()``, the class attribute ``memory`` that :func:`fl.loop_matrix` reads): the
+    one-mode observer, a steady-state Kalman filter on the control model (3) over one period
+    (zero-order hold) with the measurements y = [q0, q1] rebuilt from the encoder and the strain,
+    its gain ``self.M`` (4 x 2, current-estimate form).
+
+    The gain is compared entrywise with the library's :class:`~flexarm_lib.sensors.SensorChain`
+    observer's (to 1e-6 relative) on three cases (one- and three-mode plants, three periods,
+    disturbance intensities 0.01 to 10, with and without a filter, a torque limit); then SMCDE
+    runs twice in ``fl.simulate`` with the student's observer as its sensors (the second run is
+    judged) beside the same loop with the library's, and the four states and the torque are
+    compared sample by sample to 1e-6 relative, naming the first sample and quantity where the
+    two part; last, the largest eigenvalue of the linear loop (:func:`fl.dominant_eigenvalue`)
+    with the student's observer must be the library loop's.
+    """
+    ex = "7.3"
+    if cls is None:
+        return _not_implemented(ex, "the class")
+    if not callable(cls):
+        return Feedback(False, f"give the class itself (MyObserver, without brackets), not "
+                               f"{_a(type(cls).__name__)}.", ex)
+    first_rho = None
+    for i, (modes, fields, delta, qd, limit) in enumerate(_OBS_CASES):
+        plant, cm, spec, ref, x0 = _observer_case(modes, fields, delta, qd)
+        setting = (f"the {modes}-mode plant, delta = {delta * 1e3:g} ms, disturbance_intensity = {qd:g}, "
+                   f"filter {'none' if spec.filter_cutoff_hz is None else f'{spec.filter_cutoff_hz:g} Hz'}"
+                   + ("" if limit is None else f", torque limit {limit} N m"))
+        obs, err = _call(cls, (plant, cm, spec, delta, qd))
+        if err:
+            return Feedback(False, f"creating your observer with {setting} raised {err}.", ex)
+        if not callable(obs) or not callable(getattr(obs, "reset", None)):
+            return Feedback(False, "your class's objects must be callable as obs(k, x, u_applied) and "
+                                   "have reset(): fl.simulate calls them as its measure (subclass "
+                                   "fl.SensorChain as the exercise's cell does).", ex)
+        probe, err = _call(lambda o, x: (o.reset(), o(0, x, 0.0))[1], (obs, x0))
+        if err:
+            return Feedback(False, f"with {setting}, reset() or your observer raised {err} at the first "
+                                   "sample.", ex)
+        gain = getattr(obs, "M", None)
+        if probe is None and gain is None:
+            return _not_implemented(ex, "your observer")
+        if gain is None:
+            return Feedback(False, "store your gain in self.M in __init__ (the checker judges it "
+                                   "before the run): a numpy array of shape (4, 2).", ex)
+        if isinstance(gain, np.ndarray) and gain.shape == (2, 4):
+            return Feedback(False, "your self.M has shape (2, 4): that is the gain transposed. It maps the "
+                                   "two innovations y - C x_pred to the four states: shape (4, 2), "
+                                   "M = P C^T (C P C^T + R)^-1.", ex)
+        M, problem = _array_problem(gain, "self.M", (4, 2))
+        if problem:
+            return Feedback(False, f"with {setting}, {problem}.", ex)
+        fb = _gain_feedback(M, ref, setting, cm.A)
+        if fb:
+            return Feedback(False, fb, ex)
+        if probe is None:
+            return _not_implemented(ex, "your observer")
+        problem = _states_problem(probe)
+        if problem:
+            return Feedback(False, f"with {setting}, at the first sample your observer: {problem}.", ex)
+        rec_ref, ref_run = _observer_run(plant, cm, ref, x0, delta, limit, twice=False, capture=True)
+        out, err = _call(_observer_run, (plant, cm, obs, x0, delta, limit, True))
+        if err:
+            return Feedback(False, f"with {setting}, fl.simulate with your observer stopped: {err}.", ex)
+        rec, run = out
+        scales = np.abs(np.array(rec_ref.states)).max(axis=0)
+        for m, lib in enumerate(rec_ref.states):
+            t = f"sample m = {m} (t = {m * delta:.4g} s)"
+            if m >= len(rec.states):
+                return Feedback(False, f"with {setting}, the loop with your observer diverged before "
+                                       f"{t} ({run}), and everything before agrees with the library's "
+                                       "loop.", ex)
+            mine = rec.states[m]
+            if mine is None:
+                return Feedback(False, f"with {setting}, at {t} your observer: "
+                                       f"{_states_problem(rec.obs(m, x0, 0.0)) or 'returns a bad value'}.", ex)
+            for j, name in enumerate(_OBS_STATES):
+                if not _close(float(mine[j]), float(lib[j]), _OBS_RTOL, 1e-9 * scales[j]):
+                    return Feedback(False, f"with {setting}, your observer and the library's part at {t}: "
+                                           f"{name} = {_fmt(float(mine[j]), _OBS_RTOL)}, expected "
+                                           f"{_fmt(float(lib[j]), _OBS_RTOL)} (everything before agrees)."
+                                           + _observer_hint(mine, ref, rec_ref, m), ex)
+            if m + 1 < len(rec.u_in) and not _close(rec.u_in[m + 1], rec_ref.u_in[m + 1], _OBS_RTOL, 1e-12):
+                return Feedback(False, f"with {setting}, at {t} the states agree but the torque does not "
+                                       f"(u = {_fmt(rec.u_in[m + 1], _OBS_RTOL)}, expected "
+                                       f"{_fmt(rec_ref.u_in[m + 1], _OBS_RTOL)}): does your observer "
+                                       "change the controller, or return an array it changes later?", ex)
+        if i == 0:
+            dom, err = _call(_dominant, (plant, cm, obs, delta))
+            if err:
+                return Feedback(False, f"the linear loop: fl.dominant_eigenvalue with your observer failed: {err}. Keep the "
+                                       "observer's state in the attributes its class lists in memory "
+                                       "(fl.SensorChain's: filtered, xhat, prev).", ex)
+            lib_dom = _dominant(plant, cm, _observer_case(modes, fields, delta, qd)[3], delta)
+            if not _close(dom["rho"], lib_dom["rho"], 1e-6, 1e-9):
+                return Feedback(False, f"your observer runs like the library's, but the linear loop built "
+                                       f"from it by fl.loop_matrix has |lambda|max = {dom['rho']:.8f}, the "
+                                       f"library's {lib_dom['rho']:.8f}: the loop cannot see all of your "
+                                       "observer's state. Keep it in the attributes listed in memory "
+                                       "(xhat for the estimate).", ex)
+            first_rho = lib_dom
+    return Feedback(True, f"your observer's gain is the steady-state Kalman gain, and SMCDE runs with it in "
+                          f"fl.simulate like the library's loop, sample by sample, on {len(_OBS_CASES)} cases "
+                          f"(one- and three-mode plants, three periods, a torque limit); its linear loop "
+                          f"has the library's |lambda|max = {first_rho['rho']:.5f} at {first_rho['hz']:.2f} Hz.",
+                    ex)

@@ -676,3 +676,207 @@ def test_smcde_step_reset_and_odd_classes():
     assert "lacks" in ex.check_smcde_step(lambda *a: object()).message
     fb = ex.check_smcde_step(LayerForSignum)
     assert not fb.passed and "boundary = None" in fb.message and "sgn(s)" in fb.message
+
+
+# ------------------------------------------------------------------ 7.3 the one-mode observer
+def kalman_current_gain(Phi, C, Q, R):
+    """The current-estimate gain by iterating the Riccati recursion (a second method: not the
+    library's solve_discrete_are, not control.dlqe)."""
+    P = np.eye(4) * 1e-6
+    for _ in range(200000):
+        M = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
+        P_new = Phi @ (P - M @ C @ P) @ Phi.T + Q
+        if np.allclose(P_new, P, rtol=1e-14, atol=0):
+            break
+        P = P_new
+    return P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
+
+
+class ObserverWrittenOut(fl.SensorChain):
+    """The one-mode observer from its equations: the control model over one period, y = [q0, q1]
+    rebuilt from the sensors, the Kalman gain by the Riccati recursion, predict then correct."""
+
+    def __init__(self, plant, control, spec, delta, disturbance_intensity=0.1):
+        super().__init__(plant, control, spec, delta, velocity="difference")
+        import scipy.linalg
+        n = 4
+        E = scipy.linalg.expm(np.block([[control.A, control.B], [np.zeros((1, n + 1))]]) * delta)
+        self.Phi, self.Gam = E[:n, :n], E[:n, n]
+        self.C = np.array([[1.0, 0, 0, 0], [0, 0, 1.0, 0]])
+        r_angle = max(self.resolution**2 / 12 + spec.angle_noise**2, 1e-14)
+        r_q1 = max((spec.strain_noise / self.strain_per_q1) ** 2, 1e-14)
+        self.R = np.diag([r_angle + self.slope1**2 * r_q1, r_q1])
+        self.Q = disturbance_intensity * delta * np.outer(self.Gam, self.Gam) + 1e-14 * np.eye(4)
+        self.M = self.gain()
+
+    def gain(self):
+        return kalman_current_gain(self.Phi, self.C, self.Q, self.R)
+
+    def y(self, x):
+        angle, strain = self.read(x)
+        q1 = strain / self.strain_per_q1
+        return np.array([angle - self.slope1 * q1, q1])
+
+    def update(self, y, u):
+        pred = self.Phi @ self.xhat + self.Gam * u
+        return pred + self.M @ (y - self.C @ pred)
+
+    def __call__(self, k, x, u_applied=0.0):
+        y = self.y(x)
+        self.xhat = np.array([y[0], 0.0, y[1], 0.0]) if self.xhat is None else self.update(y, u_applied)
+        return tuple(self.xhat)
+
+
+def test_one_mode_observer_right():
+    fb = ex.check_one_mode_observer(ObserverWrittenOut)
+    assert fb.passed, fb.message
+
+
+def test_one_mode_observer_gain_is_the_library_one_by_a_second_method():
+    """The checker's reference gain (the library's solve_discrete_are) against the Riccati
+    recursion iterated to convergence."""
+    plant, cm, spec, ref, _ = ex._observer_case(*ex._OBS_CASES[0][:4])
+    mine = ObserverWrittenOut(plant, cm, spec, ex._OBS_CASES[0][2], ex._OBS_CASES[0][3])
+    assert np.allclose(mine.M, ref.obs[3], rtol=1e-6, atol=0)
+
+
+class DlqePredictorGain(ObserverWrittenOut):
+    def gain(self):
+        return self.Phi @ super().gain()             # control.dlqe's L used as the current gain
+
+
+class ContinuousGain(ObserverWrittenOut):
+    def gain(self):
+        import scipy.linalg
+        A = fl.control_model(fl.load_parameters("table1_calibrated")).A
+        P = scipy.linalg.solve_continuous_are(A.T, self.C.T, self.Q, self.R)
+        return P @ self.C.T @ np.linalg.inv(self.R)  # control.lqe's gain
+
+
+class TransposedGain(ObserverWrittenOut):
+    def gain(self):
+        return super().gain().T
+
+
+class SlowPlacedGain(ObserverWrittenOut):
+    """Poles placed at |z| = 0.9999, 'near 1 like the plant's', slower than mode 1 (0.99987)."""
+
+    def gain(self):
+        import scipy.signal
+        return scipy.signal.place_poles(self.Phi.T, (self.C @ self.Phi).T,
+                                        [0.9999, 0.99991, 0.99992, 0.99993]).gain_matrix.T
+
+
+class QWithoutDisturbance(ObserverWrittenOut):
+    def gain(self):
+        return kalman_current_gain(self.Phi, self.C, 1e-14 * np.eye(4), self.R)
+
+
+class InnovationSign(ObserverWrittenOut):
+    def update(self, y, u):
+        pred = self.Phi @ self.xhat + self.Gam * u
+        return pred - self.M @ (y - self.C @ pred)
+
+
+class NoTorqueInPrediction(ObserverWrittenOut):
+    def update(self, y, u):
+        return super().update(y, 0.0)
+
+
+class InnovationOnOldEstimate(ObserverWrittenOut):
+    def update(self, y, u):
+        return self.Phi @ self.xhat + self.Gam * u + self.M @ (y - self.C @ self.xhat)
+
+
+class StartsAtZero(ObserverWrittenOut):
+    def __call__(self, k, x, u_applied=0.0):
+        if self.xhat is None:
+            self.y(x)
+            self.xhat = np.zeros(4)
+            return tuple(self.xhat)
+        return super().__call__(k, x, u_applied)
+
+
+class ForgetsNothing(ObserverWrittenOut):
+    def reset(self):
+        if not hasattr(self, "xhat"):
+            super().reset()
+
+
+class StateOutsideMemory(ObserverWrittenOut):
+    """Runs right, but keeps its estimate where fl.loop_matrix cannot see it."""
+    memory = ("filtered",)
+
+
+@pytest.mark.parametrize("wrong, phrases", [
+    (DlqePredictorGain, ["predictor form", "dlqe"]),
+    (ContinuousGain, ["continuous design", "unstable"]),
+    (TransposedGain, ["transposed", "(4, 2)"]),
+    (SlowPlacedGain, ["slower than the plant's own mode 1"]),
+    (QWithoutDisturbance, ["times slower than with the Kalman gain", "Check Q"]),
+    (InnovationSign, ["sample m = 1", "plus sign"]),
+    (NoTorqueInPrediction, ["sample m = 1", "leaves out the torque"]),
+    (InnovationOnOldEstimate, ["sample m = 1", "old estimate"]),
+    (StartsAtZero, ["sample m = 0", "[q0, 0, q1, 0]"]),
+    (ForgetsNothing, ["sample m = 0", "reset() must forget"]),
+    (StateOutsideMemory, ["memory"]),
+])
+def test_one_mode_observer_names_the_usual_mistakes(wrong, phrases):
+    fb = ex.check_one_mode_observer(wrong)
+    assert not fb.passed
+    for phrase in phrases:
+        assert phrase in fb.message, (phrase, fb.message)
+
+
+def test_one_mode_observer_a_valid_but_other_gain_is_told_apart():
+    class Placed(ObserverWrittenOut):
+        def gain(self):
+            import scipy.signal
+            return scipy.signal.place_poles(self.Phi.T, (self.C @ self.Phi).T,
+                                            [0.9, 0.91, 0.92, 0.93]).gain_matrix.T
+    fb = ex.check_one_mode_observer(Placed)
+    assert not fb.passed and "stable and faster than the plant" in fb.message
+
+
+def test_one_mode_observer_stub_types_and_exceptions():
+    assert ex.check_one_mode_observer(None).status == "Not yet implemented"
+
+    class Stub(fl.SensorChain):
+        def __init__(self, plant, control, spec, delta, disturbance_intensity=0.1):
+            super().__init__(plant, control, spec, delta, velocity="difference")
+            self.M = None
+
+        def __call__(self, k, x, u_applied=0.0):
+            return None
+    assert ex.check_one_mode_observer(Stub).status == "Not yet implemented"
+
+    class Raises(ObserverWrittenOut):
+        def update(self, y, u):
+            return self.xhat @ np.ones((3, 3))
+    fb = ex.check_one_mode_observer(Raises)
+    assert not fb.passed and "ValueError" in fb.message and "np.ones((3, 3))" in fb.message
+
+    class ListGain(ObserverWrittenOut):
+        def gain(self):
+            return super().gain().tolist()
+    assert "numpy array" in ex.check_one_mode_observer(ListGain).message
+
+    class ComplexGain(ObserverWrittenOut):
+        def gain(self):
+            return super().gain() + 0j
+    assert "complex" in ex.check_one_mode_observer(ComplexGain).message
+
+    class ThreeStates(ObserverWrittenOut):
+        def __call__(self, k, x, u_applied=0.0):
+            return super().__call__(k, x, u_applied)[:3]
+    fb = ex.check_one_mode_observer(ThreeStates)
+    assert "four estimated states" in fb.message and "(3,)" in fb.message
+
+    class Strings(ObserverWrittenOut):
+        def __call__(self, k, x, u_applied=0.0):
+            return "0.1, 0, 0, 0"
+    assert "four estimated states" in ex.check_one_mode_observer(Strings).message
+    assert "class itself" in ex.check_one_mode_observer(42).message
+    for odd in (42, "MyObserver", lambda *a: object(), lambda *a: None):
+        fb = ex.check_one_mode_observer(odd)
+        assert isinstance(fb, ex.Feedback) and not fb.passed
