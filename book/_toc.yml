@@ -9,3 +9,4 @@ chapters:
   - file: notebooks/05_delta_and_frequency
   - file: notebooks/06_beyond_the_paper
   - file: notebooks/07_successors_and_robustness
+  - file: notebooks/07b_model_error_and_successors

@@ -177,7 +177,7 @@
     at 1.0003 s (between samples), no guard: none except order 3 at 2 and 4 ms (0.07 and 0.37).
     Right, step at 1.0003 s with a 0.05 N m guard: no overshoot anywhere.
 
-07_successors_and_robustness:
+07b_model_error_and_successors:
   d4ea26b7: >-
     Two tables drawn as colour maps (log colour scale), "SMCDE, paper surface" and "SMCDE,
     designed surface": vibration RMS in mm when the plant's omega_1, I_t or phi_1'(0) (rows) is

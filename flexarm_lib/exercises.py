@@ -1498,8 +1498,8 @@ def check_one_mode_observer(cls) -> Feedback:
         if i == 0:
             dom, err = _call(_dominant, (plant, cm, obs, delta))
             if err:
-                return Feedback(False, f"the linear loop: fl.dominant_eigenvalue with your observer failed: {err}. Keep the "
-                                       "observer's state in the attributes its class lists in memory "
+                return Feedback(False, f"the linear loop: fl.dominant_eigenvalue with your observer failed: "
+                                       f"{err}. Keep the observer's state in the attributes its class lists in memory "
                                        "(fl.SensorChain's: filtered, xhat, prev).", ex)
             lib_dom = _dominant(plant, cm, _observer_case(modes, fields, delta, qd)[3], delta)
             if not _close(dom["rho"], lib_dom["rho"], 1e-6, 1e-9):

@@ -12,7 +12,7 @@ __all__ = ["NOTEBOOKS", "ROWS", "markdown"]
 NOTEBOOKS = {"00": "00_the_paper", "01": "01_beam_modes", "02": "02_reduced_model",
              "03": "03_sliding_mode_control", "04": "04_disturbance_estimator",
              "05": "05_delta_and_frequency", "06": "06_beyond_the_paper",
-             "07": "07_successors_and_robustness"}
+             "07": "07_successors_and_robustness", "07b": "07b_model_error_and_successors"}
 
 INTRO = ("Every claim of the paper, tested in an ideal simulation of the calibrated arm (three-mode "
          "plant, one-mode controller) unless the row says otherwise; the numbers behind each "
@@ -61,12 +61,12 @@ ROWS = (
     ("(implicit) the variable-structure design is robust to model error",
      "**partly**: SMCDE absorbs +-25 % in omega_1 and phi_1'(0); an inertia 17 % below the "
      "model breaks order 1, and the printed Table 1 plant makes the calibrated SMCDE diverge",
-     [("07", "section 7.3")]),
+     [("07b", "section 7.3")]),
     ("(since the paper) DOB, ESO, UDE",
      "SMCDE of order 0 **is** the deadbeat ESO and a DOB with Q = 1; with ideal states "
      "SMCDE's estimate is 10-20x better; with the rig's sensors the filtered estimators chatter "
      "5-7x less",
-     [("07", "section 7.4")]),
+     [("07b", "section 7.4")]),
 )
 
 

@@ -122,7 +122,7 @@ def test_dominant_eigenvalue_predicts_the_growth_of_a_run(models):
 
 
 def fast_loop_roots(r, kappa, order):
-    """The estimator's own loop at the sampling rate (notebook 07, 7.3): with g_p = r g and
+    """The estimator's own loop at the sampling rate (notebook 07b, 7.3): with g_p = r g and
     eps = r - 1 the averages are a_k = eps u_{k-1} + slow terms, the layer adds kappa r u_{k-1}
     to (k / Phi) s per period (kappa = k g delta / Phi), and u_k = -(k / Phi) s_k - d_est_k."""
     e = r - 1
