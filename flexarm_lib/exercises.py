@@ -1238,7 +1238,7 @@ class _Recorder:
     of each (and, for the library's chain, the sensor readings it took)."""
 
     def __init__(self, obs, capture_reads: bool = False):
-        self.obs, self.states, self.u_in, self.reads = obs, [], [], []
+        self.obs, self.states, self.u_in, self.reads, self.problems = obs, [], [], [], []
         if capture_reads:
             read = obs.read
 
@@ -1249,13 +1249,15 @@ class _Recorder:
             obs.read = recording_read
 
     def reset(self):
-        self.states, self.u_in, self.reads = [], [], []
+        self.states, self.u_in, self.reads, self.problems = [], [], [], []
         if callable(getattr(self.obs, "reset", None)):
             self.obs.reset()
 
     def __call__(self, k, x, u_applied=0.0):
         out = self.obs(k, x, u_applied)
-        self.states.append(np.array(out, dtype=float).ravel() if _states_problem(out) is None else None)
+        problem = _states_problem(out)
+        self.problems.append(problem)
+        self.states.append(np.array(out, dtype=float).ravel() if problem is None else None)
         self.u_in.append(float(u_applied))
         return out
 
@@ -1326,12 +1328,29 @@ def _slowest(F) -> float:
     return float(np.abs(np.linalg.eigvals(F)).max())
 
 
-def _gain_feedback(M, ref_chain, setting, A) -> str | None:
+def _noise_model(chain, qd):
+    """(Q, R) of the library's one-mode observer (SensorChain._design_observer), as the
+    exercise's cell writes them."""
+    Phi, Gam, C, _ = chain.obs
+    r_angle = max(chain.resolution**2 / 12 + chain.spec.angle_noise**2, 1e-14)
+    r_q1 = max((chain.spec.strain_noise / chain.strain_per_q1) ** 2, 1e-14)
+    R = np.diag([r_angle + chain.slope1**2 * r_q1, r_q1])
+    return qd * chain.delta * np.outer(Gam, Gam) + 1e-14 * np.eye(4), R
+
+
+def _gain_feedback(M, ref_chain, setting, A, qd) -> str | None:
     """None when M is the library's Kalman gain; else what is wrong with it, with the usual
     mistakes named."""
     Phi, Gam, C, Mref = ref_chain.obs
     if _gain_close(M, Mref):
         return None
+    from .sensors import _kalman_gain
+    Q, R = _noise_model(ref_chain, qd)
+    if _gain_close(M, _kalman_gain(Phi, C, Q - 1e-14 * np.eye(4), R)):
+        return (f"with {setting}, your self.M is the Kalman gain of Q without its small 1e-14 I (as "
+                "control.dlqe(Phi, Gam, C, q_d delta, R) builds it): the disturbance alone leaves the "
+                "Riccati equation nearly singular, and the small term moves the gain by per cent. Use "
+                "the cell's self.Q whole, with G = np.eye(4).")
     delta = ref_chain.delta
     rho = _slowest((np.eye(4) - M @ C) @ Phi)
     rho_ref = _slowest((np.eye(4) - Mref @ C) @ Phi)
@@ -1460,7 +1479,7 @@ def check_one_mode_observer(cls) -> Feedback:
         M, problem = _array_problem(gain, "self.M", (4, 2))
         if problem:
             return Feedback(False, f"with {setting}, {problem}.", ex)
-        fb = _gain_feedback(M, ref, setting, cm.A)
+        fb = _gain_feedback(M, ref, setting, cm.A, qd)
         if fb:
             return Feedback(False, fb, ex)
         if probe is None:
@@ -1482,8 +1501,7 @@ def check_one_mode_observer(cls) -> Feedback:
                                        "loop.", ex)
             mine = rec.states[m]
             if mine is None:
-                return Feedback(False, f"with {setting}, at {t} your observer: "
-                                       f"{_states_problem(rec.obs(m, x0, 0.0)) or 'returns a bad value'}.", ex)
+                return Feedback(False, f"with {setting}, at {t} your observer: {rec.problems[m]}.", ex)
             for j, name in enumerate(_OBS_STATES):
                 if not _close(float(mine[j]), float(lib[j]), _OBS_RTOL, 1e-9 * scales[j]):
                     return Feedback(False, f"with {setting}, your observer and the library's part at {t}: "

@@ -558,6 +558,7 @@ def test_eso_wrong_types(answer, phrase):
     (ex.check_error_law, 4),
     (ex.check_surface_design, 3),
     (ex.check_eso_gains, 2),
+    (ex.check_one_mode_observer, 5),
 ])
 def test_no_answer_crashes_a_checker(checker, args):
     """A hidden set of odd answers: each gives feedback, never an exception."""
@@ -803,6 +804,14 @@ class ForgetsNothing(ObserverWrittenOut):
             super().reset()
 
 
+class DlqeWithGamma(ObserverWrittenOut):
+    """control.dlqe(Phi, Gam, C, q_d delta, R): the noise through Gamma, without the 1e-14 I."""
+
+    def gain(self):
+        qd = (self.Q[1, 1] - 1e-14) / (self.Gam[1] ** 2)          # q_d delta, back from the cell's Q
+        return kalman_current_gain(self.Phi, self.C, qd * np.outer(self.Gam, self.Gam), self.R)
+
+
 class StateOutsideMemory(ObserverWrittenOut):
     """Runs right, but keeps its estimate where fl.loop_matrix cannot see it."""
     memory = ("filtered",)
@@ -820,6 +829,7 @@ class StateOutsideMemory(ObserverWrittenOut):
     (StartsAtZero, ["sample m = 0", "[q0, 0, q1, 0]"]),
     (ForgetsNothing, ["sample m = 0", "reset() must forget"]),
     (StateOutsideMemory, ["memory"]),
+    (DlqeWithGamma, ["without its small 1e-14 I", "np.eye(4)"]),
 ])
 def test_one_mode_observer_names_the_usual_mistakes(wrong, phrases):
     fb = ex.check_one_mode_observer(wrong)
@@ -871,6 +881,13 @@ def test_one_mode_observer_stub_types_and_exceptions():
             return super().__call__(k, x, u_applied)[:3]
     fb = ex.check_one_mode_observer(ThreeStates)
     assert "four estimated states" in fb.message and "(3,)" in fb.message
+
+    class NaNLater(ObserverWrittenOut):
+        def __call__(self, k, x, u_applied=0.0):
+            out = super().__call__(k, x, u_applied)
+            return (math.nan,) * 4 if k == 5 else out
+    fb = ex.check_one_mode_observer(NaNLater)
+    assert "sample m = 5" in fb.message and "not finite" in fb.message
 
     class Strings(ObserverWrittenOut):
         def __call__(self, k, x, u_applied=0.0):
