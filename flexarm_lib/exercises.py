@@ -1347,35 +1347,35 @@ def _gain_feedback(M, ref_chain, setting, A, qd) -> str | None:
     from .sensors import _kalman_gain
     Q, R = _noise_model(ref_chain, qd)
     if _gain_close(M, _kalman_gain(Phi, C, Q - 1e-14 * np.eye(4), R)):
-        return (f"with {setting}, your self.M is the Kalman gain of Q without its small 1e-14 I (as "
-                "control.dlqe(Phi, Gam, C, q_d delta, R) builds it): the disturbance alone leaves the "
+        return (f"with {setting}, your self.L is the Kalman gain of W without its small 1e-14 I (as "
+                "control.dlqe(F, G, H, q_d delta, V) builds it): the disturbance alone leaves the "
                 "Riccati equation nearly singular, and the small term moves the gain by per cent. Use "
-                "the cell's self.Q whole, with G = np.eye(4).")
+                "the cell's self.W whole, with G = np.eye(4).")
     delta = ref_chain.delta
     rho = _slowest((np.eye(4) - M @ C) @ Phi)
     rho_ref = _slowest((np.eye(4) - Mref @ C) @ Phi)
     flexible = [abs(z) for z in np.linalg.eigvals(Phi) if abs(z) < 1 - 1e-9]
     rho_plant = max(flexible) if flexible else 1.0
     tau = lambda r: "never (|z| >= 1)" if r >= 1 else f"{-delta / math.log(r):.3g} s" if r > 0 else "at once"
-    head = (f"with {setting}, your gain self.M gives the error dynamics (I - M C) Phi a slowest pole "
+    head = (f"with {setting}, your gain self.L gives the error dynamics (I - L H) F a slowest pole "
             f"|z| = {rho:.6g}; the steady-state Kalman gain's is {rho_ref:.6g}.")
     if _gain_close(M, Phi @ Mref):
-        return (f"with {setting}, your self.M is Phi times the Kalman gain: the gain L of the predictor "
-                "form x(m+1) = Phi x(m) + Gamma u + L (y(m) - C x(m)), which control.dlqe returns. The "
-                "update here corrects the prediction with the current measurement: M = P C^T "
-                "(C P C^T + R)^-1 with dlqe's P (or M = inv(Phi) @ L).")
+        return (f"with {setting}, your self.L is F times the Kalman gain: the gain F L of the predictor "
+                "form x(m+1) = F x(m) + G u + F L (y(m) - H x(m)), which control.dlqe returns first. The "
+                "update here corrects the prediction with the current measurement: L = Sigma H^T "
+                "(H Sigma H^T + V)^-1 with dlqe's Sigma (its second result), or inv(F) times its gain.")
     if _gain_close(M, -Mref):
-        return (f"with {setting}, your self.M is minus the Kalman gain: the correction adds M times the "
-                "innovation y - C x_pred, with M = P C^T (C P C^T + R)^-1, no minus sign.")
+        return (f"with {setting}, your self.L is minus the Kalman gain: the correction adds L times the "
+                "innovation y - H x_pred, with L = Sigma H^T (H Sigma H^T + V)^-1, no minus sign.")
     if rho >= 1 and np.all(np.linalg.eigvals(A - M @ C).real < 0):
-        return (head + " Your gain makes the continuous error dynamics A - M C stable but the sampled "
+        return (head + " Your gain makes the continuous error dynamics A - L H stable but the sampled "
                 "ones unstable: a continuous design (control.lqe, or control.place on A). The observer "
-                "runs once per sample: design it on Phi, Gamma of the zero-order hold (control.dlqe, "
+                "runs once per sample: design it on F, G of the zero-order hold (control.dlqe, "
                 "scipy.linalg.solve_discrete_are).")
     if rho >= 1:
         return (head + " The observer is unstable: its error grows from sample to sample. The gain "
-                "must be the steady-state Kalman gain of the sampled model, M = P C^T (C P C^T + R)^-1, "
-                "P from the discrete Riccati equation with Phi, C, Q and R.")
+                "must be the steady-state Kalman gain of the sampled model, L = Sigma H^T (H Sigma H^T + V)^-1, "
+                "Sigma from the discrete Riccati equation with F, H, W and V.")
     if rho >= rho_plant:
         return (head + f" The estimate's error decays in {tau(rho)}, slower than the plant's own mode 1 "
                 f"(|z| = {rho_plant:.6g}, {tau(rho_plant)}): an observer slower than the plant lags "
@@ -1384,12 +1384,12 @@ def _gain_feedback(M, ref_chain, setting, A, qd) -> str | None:
     if math.log(rho) > 0.5 * math.log(rho_ref):
         return (head + f" The estimate's error decays in {tau(rho)}, {math.log(rho_ref) / math.log(rho):.2g} "
                 f"times slower than with the Kalman gain ({tau(rho_ref)}): your noise model trusts the "
-                "model too much. Check Q (the disturbance intensity times delta times Gamma Gamma^T, "
-                "plus the small 1e-14 I) and R, as the exercise's cell gives them.")
+                "model too much. Check W (the disturbance intensity times delta times G G^T, "
+                "plus the small 1e-14 I) and V, as the exercise's cell gives them.")
     return (head + " Your observer is stable and faster than the plant, but it is not the Kalman "
-            "gain of the exercise's Q and R (a placed gain, or another noise model, is a valid "
-            "observer but another loop): compute M = P C^T (C P C^T + R)^-1 with P the solution of "
-            "the discrete Riccati equation (control.dlqe(Phi, np.eye(4), C, Q, R) returns it).")
+            "gain of the exercise's W and V (a placed gain, or another noise model, is a valid "
+            "observer but another loop): compute L = Sigma H^T (H Sigma H^T + V)^-1 with Sigma the "
+            "solution of the discrete Riccati equation (control.dlqe(F, np.eye(4), H, W, V) returns it second).")
 
 
 def _observer_hint(mine, ref_chain, rec_ref, m) -> str:
@@ -1408,21 +1408,21 @@ def _observer_hint(mine, ref_chain, rec_ref, m) -> str:
     u = rec_ref.u_in[m]
     pred = Phi @ xprev + Gam * u
     candidates = (
-        (pred - M @ (y - C @ pred), " Your update subtracts the correction: the innovation y - C x_pred "
-                                    "enters with a plus sign, x = x_pred + M (y - C x_pred)."),
+        (pred - M @ (y - C @ pred), " Your update subtracts the correction: the innovation y - H x_pred "
+                                    "enters with a plus sign, x = x_pred + L (y - H x_pred)."),
         (Phi @ xprev + M @ (y - C @ (Phi @ xprev)), " Your prediction leaves out the torque: x_pred = "
-                                                    "Phi x + Gamma u_applied, with the torque applied over "
+                                                    "F x + G u_applied, with the torque applied over "
                                                     "the last period (the argument u_applied)."),
-        (pred + M @ (y - C @ xprev), " Your innovation compares y with the old estimate: it is y - C x_pred, "
+        (pred + M @ (y - C @ xprev), " Your innovation compares y with the old estimate: it is y - H x_pred, "
                                      "the measurement against the prediction."),
-        (xprev + M @ (y - C @ xprev), " Your update has no prediction step: first x_pred = Phi x + Gamma "
+        (xprev + M @ (y - C @ xprev), " Your update has no prediction step: first x_pred = F x + G "
                                       "u_applied, then the correction."),
     )
     for cand, hint in candidates:
         if np.all(np.abs(mine - cand) <= _OBS_RTOL * np.abs(cand) + 1e-12 * np.abs(cand).max()):
             return hint
-    return (" Predict x_pred = Phi x + Gamma u_applied from your last estimate, then correct "
-            "x = x_pred + M (y - C x_pred) with y = [q0, q1] read at this sample.")
+    return (" Predict x_pred = F x + G u_applied from your last estimate, then correct "
+            "x = x_pred + L (y - H x_pred) with y = [q0, q1] read at this sample.")
 
 
 @_checker("7.3")
@@ -1432,7 +1432,8 @@ def check_one_mode_observer(cls) -> Feedback:
     states, ``reset()``, the class attribute ``memory`` that :func:`fl.loop_matrix` reads): the
     one-mode observer, a steady-state Kalman filter on the control model (3) over one period
     (zero-order hold) with the measurements y = [q0, q1] rebuilt from the encoder and the strain,
-    its gain ``self.M`` (4 x 2, current-estimate form).
+    its gain ``self.L`` (4 x 2, current-estimate form; F, G the zero-order hold, H the
+    measurement matrix, W and V the noise covariances, as the exercise names them).
 
     The gain is compared entrywise with the library's :class:`~flexarm_lib.sensors.SensorChain`
     observer's (to 1e-6 relative) on three cases (one- and three-mode plants, three periods,
@@ -1466,17 +1467,17 @@ def check_one_mode_observer(cls) -> Feedback:
         if err:
             return Feedback(False, f"with {setting}, reset() or your observer raised {err} at the first "
                                    "sample.", ex)
-        gain = getattr(obs, "M", None)
+        gain = getattr(obs, "L", None)
         if probe is None and gain is None:
             return _not_implemented(ex, "your observer")
         if gain is None:
-            return Feedback(False, "store your gain in self.M in __init__ (the checker judges it "
+            return Feedback(False, "store your gain in self.L in __init__ (the checker judges it "
                                    "before the run): a numpy array of shape (4, 2).", ex)
         if isinstance(gain, np.ndarray) and gain.shape == (2, 4):
-            return Feedback(False, "your self.M has shape (2, 4): that is the gain transposed. It maps the "
-                                   "two innovations y - C x_pred to the four states: shape (4, 2), "
-                                   "M = P C^T (C P C^T + R)^-1.", ex)
-        M, problem = _array_problem(gain, "self.M", (4, 2))
+            return Feedback(False, "your self.L has shape (2, 4): that is the gain transposed. It maps the "
+                                   "two innovations y - H x_pred to the four states: shape (4, 2), "
+                                   "L = Sigma H^T (H Sigma H^T + V)^-1.", ex)
+        M, problem = _array_problem(gain, "self.L", (4, 2))
         if problem:
             return Feedback(False, f"with {setting}, {problem}.", ex)
         fb = _gain_feedback(M, ref, setting, cm.A, qd)

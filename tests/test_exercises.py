@@ -680,17 +680,17 @@ def test_smcde_step_reset_and_odd_classes():
 
 
 # ------------------------------------------------------------------ 7.3 the one-mode observer
-def kalman_current_gain(Phi, C, Q, R):
+def kalman_current_gain(F, H, W, V):
     """The current-estimate gain by iterating the Riccati recursion (a second method: not the
     library's solve_discrete_are, not control.dlqe)."""
-    P = np.eye(4) * 1e-6
+    S = np.eye(4) * 1e-6
     for _ in range(200000):
-        M = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
-        P_new = Phi @ (P - M @ C @ P) @ Phi.T + Q
-        if np.allclose(P_new, P, rtol=1e-14, atol=0):
+        L = S @ H.T @ np.linalg.inv(H @ S @ H.T + V)
+        S_new = F @ (S - L @ H @ S) @ F.T + W
+        if np.allclose(S_new, S, rtol=1e-14, atol=0):
             break
-        P = P_new
-    return P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
+        S = S_new
+    return S @ H.T @ np.linalg.inv(H @ S @ H.T + V)
 
 
 class ObserverWrittenOut(fl.SensorChain):
@@ -702,16 +702,16 @@ class ObserverWrittenOut(fl.SensorChain):
         import scipy.linalg
         n = 4
         E = scipy.linalg.expm(np.block([[control.A, control.B], [np.zeros((1, n + 1))]]) * delta)
-        self.Phi, self.Gam = E[:n, :n], E[:n, n]
-        self.C = np.array([[1.0, 0, 0, 0], [0, 0, 1.0, 0]])
+        self.F, self.G = E[:n, :n], E[:n, n]
+        self.H = np.array([[1.0, 0, 0, 0], [0, 0, 1.0, 0]])
         r_angle = max(self.resolution**2 / 12 + spec.angle_noise**2, 1e-14)
         r_q1 = max((spec.strain_noise / self.strain_per_q1) ** 2, 1e-14)
-        self.R = np.diag([r_angle + self.slope1**2 * r_q1, r_q1])
-        self.Q = disturbance_intensity * delta * np.outer(self.Gam, self.Gam) + 1e-14 * np.eye(4)
-        self.M = self.gain()
+        self.V = np.diag([r_angle + self.slope1**2 * r_q1, r_q1])
+        self.W = disturbance_intensity * delta * np.outer(self.G, self.G) + 1e-14 * np.eye(4)
+        self.L = self.gain()
 
     def gain(self):
-        return kalman_current_gain(self.Phi, self.C, self.Q, self.R)
+        return kalman_current_gain(self.F, self.H, self.W, self.V)
 
     def y(self, x):
         angle, strain = self.read(x)
@@ -719,8 +719,8 @@ class ObserverWrittenOut(fl.SensorChain):
         return np.array([angle - self.slope1 * q1, q1])
 
     def update(self, y, u):
-        pred = self.Phi @ self.xhat + self.Gam * u
-        return pred + self.M @ (y - self.C @ pred)
+        pred = self.F @ self.xhat + self.G * u
+        return pred + self.L @ (y - self.H @ pred)
 
     def __call__(self, k, x, u_applied=0.0):
         y = self.y(x)
@@ -738,20 +738,20 @@ def test_one_mode_observer_gain_is_the_library_one_by_a_second_method():
     recursion iterated to convergence."""
     plant, cm, spec, ref, _ = ex._observer_case(*ex._OBS_CASES[0][:4])
     mine = ObserverWrittenOut(plant, cm, spec, ex._OBS_CASES[0][2], ex._OBS_CASES[0][3])
-    assert np.allclose(mine.M, ref.obs[3], rtol=1e-6, atol=0)
+    assert np.allclose(mine.L, ref.obs[3], rtol=1e-6, atol=0)
 
 
 class DlqePredictorGain(ObserverWrittenOut):
     def gain(self):
-        return self.Phi @ super().gain()             # control.dlqe's L used as the current gain
+        return self.F @ super().gain()             # control.dlqe's L used as the current gain
 
 
 class ContinuousGain(ObserverWrittenOut):
     def gain(self):
         import scipy.linalg
         A = fl.control_model(fl.load_parameters("table1_calibrated")).A
-        P = scipy.linalg.solve_continuous_are(A.T, self.C.T, self.Q, self.R)
-        return P @ self.C.T @ np.linalg.inv(self.R)  # control.lqe's gain
+        P = scipy.linalg.solve_continuous_are(A.T, self.H.T, self.W, self.V)
+        return P @ self.H.T @ np.linalg.inv(self.V)  # control.lqe's gain
 
 
 class TransposedGain(ObserverWrittenOut):
@@ -764,19 +764,19 @@ class SlowPlacedGain(ObserverWrittenOut):
 
     def gain(self):
         import scipy.signal
-        return scipy.signal.place_poles(self.Phi.T, (self.C @ self.Phi).T,
+        return scipy.signal.place_poles(self.F.T, (self.H @ self.F).T,
                                         [0.9999, 0.99991, 0.99992, 0.99993]).gain_matrix.T
 
 
 class QWithoutDisturbance(ObserverWrittenOut):
     def gain(self):
-        return kalman_current_gain(self.Phi, self.C, 1e-14 * np.eye(4), self.R)
+        return kalman_current_gain(self.F, self.H, 1e-14 * np.eye(4), self.V)
 
 
 class InnovationSign(ObserverWrittenOut):
     def update(self, y, u):
-        pred = self.Phi @ self.xhat + self.Gam * u
-        return pred - self.M @ (y - self.C @ pred)
+        pred = self.F @ self.xhat + self.G * u
+        return pred - self.L @ (y - self.H @ pred)
 
 
 class NoTorqueInPrediction(ObserverWrittenOut):
@@ -786,7 +786,7 @@ class NoTorqueInPrediction(ObserverWrittenOut):
 
 class InnovationOnOldEstimate(ObserverWrittenOut):
     def update(self, y, u):
-        return self.Phi @ self.xhat + self.Gam * u + self.M @ (y - self.C @ self.xhat)
+        return self.F @ self.xhat + self.G * u + self.L @ (y - self.H @ self.xhat)
 
 
 class StartsAtZero(ObserverWrittenOut):
@@ -808,8 +808,8 @@ class DlqeWithGamma(ObserverWrittenOut):
     """control.dlqe(Phi, Gam, C, q_d delta, R): the noise through Gamma, without the 1e-14 I."""
 
     def gain(self):
-        qd = (self.Q[1, 1] - 1e-14) / (self.Gam[1] ** 2)          # q_d delta, back from the cell's Q
-        return kalman_current_gain(self.Phi, self.C, qd * np.outer(self.Gam, self.Gam), self.R)
+        qd = (self.W[1, 1] - 1e-14) / (self.G[1] ** 2)          # q_d delta, back from the cell's Q
+        return kalman_current_gain(self.F, self.H, qd * np.outer(self.G, self.G), self.V)
 
 
 class StateOutsideMemory(ObserverWrittenOut):
@@ -822,7 +822,7 @@ class StateOutsideMemory(ObserverWrittenOut):
     (ContinuousGain, ["continuous design", "unstable"]),
     (TransposedGain, ["transposed", "(4, 2)"]),
     (SlowPlacedGain, ["slower than the plant's own mode 1"]),
-    (QWithoutDisturbance, ["times slower than with the Kalman gain", "Check Q"]),
+    (QWithoutDisturbance, ["times slower than with the Kalman gain", "Check W"]),
     (InnovationSign, ["sample m = 1", "plus sign"]),
     (NoTorqueInPrediction, ["sample m = 1", "leaves out the torque"]),
     (InnovationOnOldEstimate, ["sample m = 1", "old estimate"]),
@@ -842,7 +842,7 @@ def test_one_mode_observer_a_valid_but_other_gain_is_told_apart():
     class Placed(ObserverWrittenOut):
         def gain(self):
             import scipy.signal
-            return scipy.signal.place_poles(self.Phi.T, (self.C @ self.Phi).T,
+            return scipy.signal.place_poles(self.F.T, (self.H @ self.F).T,
                                             [0.9, 0.91, 0.92, 0.93]).gain_matrix.T
     fb = ex.check_one_mode_observer(Placed)
     assert not fb.passed and "stable and faster than the plant" in fb.message
@@ -854,7 +854,7 @@ def test_one_mode_observer_stub_types_and_exceptions():
     class Stub(fl.SensorChain):
         def __init__(self, plant, control, spec, delta, disturbance_intensity=0.1):
             super().__init__(plant, control, spec, delta, velocity="difference")
-            self.M = None
+            self.L = None
 
         def __call__(self, k, x, u_applied=0.0):
             return None
