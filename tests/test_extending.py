@@ -1,5 +1,6 @@
-"""README's "Extending" recipe, run as written: a new controller and a new disturbance kind work
-in simulate, the batch runner, the explorer and the command line."""
+"""The "Extending" recipe (docs/extending.md, a page of the site), run as written: a new
+controller and a new disturbance kind work in simulate, the batch runner, the explorer and the
+command line."""
 import math
 import re
 import sys
@@ -11,13 +12,11 @@ import pytest
 import flexarm_lib as fl
 from flexarm_lib.__main__ import main
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+PAGE = Path(__file__).resolve().parents[1] / "docs" / "extending.md"
 
 
 def recipe_blocks():
-    text = README.read_text()
-    section = text.split("## Extending", 1)[1].split("\n## ", 1)[0]
-    return re.findall(r"```python\n(.*?)```", section, flags=re.S)
+    return re.findall(r"```python\n(.*?)```", PAGE.read_text(encoding="utf-8"), flags=re.S)
 
 
 @pytest.fixture
