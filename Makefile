@@ -22,14 +22,12 @@ LAB_SETTINGS := $(VENV)/share/jupyter/lab/settings/overrides.json
 
 VOILA_TEMPLATE := $(VENV)/share/jupyter/voila/templates/flexarm
 
-$(STAMP): requirements.lock pyproject.toml config/jupyterlab-overrides.json $(wildcard app/templates/flexarm/*)
+## tools/install.sh is the one installation, binder/postBuild runs it too: here the lock's exact
+## versions, the library linked (editable) to this clone, the course's Lab settings
+## ($(LAB_SETTINGS)), its Voila template ($(VOILA_TEMPLATE)) and the trusted explorer page.
+$(STAMP): tools/install.sh requirements.lock pyproject.toml config/jupyterlab-overrides.json $(wildcard app/templates/flexarm/*)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -r requirements.lock
-	$(BIN)/python -m pip install --quiet --no-deps -e .
-	mkdir -p $(dir $(LAB_SETTINGS)) && cp config/jupyterlab-overrides.json $(LAB_SETTINGS)
-	rm -rf $(VOILA_TEMPLATE) && mkdir -p $(dir $(VOILA_TEMPLATE)) && cp -r app/templates/flexarm $(VOILA_TEMPLATE)
-	$(BIN)/jupyter trust app/explorer.ipynb
+	bash tools/install.sh $(BIN)/python --lock requirements.lock --editable
 	touch $(STAMP)
 
 ## Open the course in JupyterLab on localhost (works as root too, as on CI machines): the whole

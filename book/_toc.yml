@@ -9,3 +9,8 @@ chapters:
   - file: notebooks/05_delta_and_frequency
   - file: notebooks/06_beyond_the_paper
   - file: notebooks/07_successors_and_robustness
+  - file: docs/library
+  - file: docs/extending
+  - file: docs/limits
+  - file: docs/teaching
+  - file: docs/maintaining

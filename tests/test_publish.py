@@ -22,6 +22,8 @@ import publish  # noqa: E402
 
 REQUIRED = os.environ.get("FLEXARM_REQUIRE_BROWSER") == "1"
 NOTEBOOKS = [p.stem for p in publish.NOTEBOOKS]
+#: the guides the site publishes after the notebooks (docs/*.md, book/_toc.yml)
+GUIDES = sorted(p.stem for p in (publish.ROOT / "docs").glob("*.md"))
 # the site is built as `make site REPO_URL=... HUB_URL=...` builds it: with launch buttons
 REPO_URL, HUB_URL = "https://github.com/OWNER/REPO", "https://hub.example.edu"
 
@@ -104,6 +106,12 @@ PROSE_JS = """(mathSel) => {
 }"""
 
 
+def _prose_pages(site):
+    """The landing page, every notebook's page and every guide's."""
+    return ([site / "book" / "index.html"] + [site / "notebooks" / f"{s}.html" for s in NOTEBOOKS]
+            + [site / "docs" / f"{s}.html" for s in GUIDES])
+
+
 def _raw_tex(text):
     return sorted({text[max(0, m.start() - 30):m.end() + 30].replace("\n", " ") for m in RAW_TEX.finditer(text)})
 
@@ -111,7 +119,7 @@ def _raw_tex(text):
 def test_no_raw_tex_on_any_site_page(built, page):
     """Every formula of every page (solutions opened) is typeset: no TeX left in the prose, and no
     MathJax error."""
-    pages = [built["site"] / "book" / "index.html"] + [built["site"] / "notebooks" / f"{s}.html" for s in NOTEBOOKS]
+    pages = _prose_pages(built["site"])
     for path in pages:
         _open(page, path)
         page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise")
@@ -143,7 +151,7 @@ def test_site_pages_are_clean_and_fit_1280(built, page):
     to readers, and no code block or printed output scrolling sideways at 1280 px."""
     errors = []
     page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-    pages = [built["site"] / "book" / "index.html"] + [built["site"] / "notebooks" / f"{s}.html" for s in NOTEBOOKS]
+    pages = _prose_pages(built["site"])
     for path in pages:
         errors.clear()
         _open(page, path)
@@ -197,6 +205,28 @@ def test_landing_page_reaches_every_notebook(built, page):
         _open(page, built["site"] / "notebooks" / f"{here}.html")
         assert there in page.locator("a.right-next").get_attribute("href")
     assert page.outside == []
+
+
+def test_every_guide_is_a_page_reached_from_the_landing_page(built, page):
+    """The README's detail lives in docs/: each guide is built, linked from the landing page and
+    its sidebar, shows its tables and code, and its images load (docs/site-landing.png, slide.png)."""
+    assert len(GUIDES) >= 5
+    _open(page, built["site"] / "index.html")
+    page.wait_for_url("**/book/index.html")
+    page.wait_for_load_state("load")
+    hrefs = page.evaluate("() => [...document.querySelectorAll('main a')].map(a => a.href)")
+    navs = page.evaluate("() => [...document.querySelectorAll('nav a')].map(a => a.href)")
+    for stem in GUIDES:
+        target = (built["site"] / "docs" / f"{stem}.html").as_uri()
+        assert target in hrefs and target in navs, stem
+    for stem, phrase in (("extending", "register_controller"), ("limits", "FLEXARM_MEMORY_LIMIT_GB"),
+                         ("library", "run_batch"), ("teaching", "nbgrader"), ("maintaining", "make bench")):
+        _open(page, built["site"] / "docs" / f"{stem}.html")
+        assert phrase in page.inner_text("main"), (stem, phrase)
+        assert page.outside == [] and page.failed == [], stem
+    _open(page, built["site"] / "docs" / "teaching.html")
+    sizes = page.evaluate("() => [...document.querySelectorAll('main img')].map(i => i.complete && i.naturalWidth)")
+    assert len(sizes) == 2 and all(sizes), sizes
 
 
 def test_the_animation_plays_without_a_kernel(built, page):
@@ -436,7 +466,7 @@ def test_every_site_page_has_no_serious_or_critical_accessibility_violation(buil
     site = built["site"]
     pages = sorted(p for p in site.rglob("*.html")
                    if "_static" not in p.relative_to(site).parts and p != site / "index.html")
-    assert len(pages) >= len(NOTEBOOKS) + 3           # the notebooks, the landing page, search, index
+    assert len(pages) >= len(NOTEBOOKS) + len(GUIDES) + 3     # notebooks, guides, landing, search, index
     found = {str(p.relative_to(site)): v for p in pages if (v := _axe(page, p))}
     assert found == {}
 
