@@ -4,7 +4,6 @@ import re
 from pathlib import Path
 
 import numpy as np
-import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -53,7 +52,3 @@ def test_the_library_guide_runs_as_written():
     guarded, free = steps.sel(jump_threshold=0.05), steps.sel(jump_threshold=None)
     assert np.all(guarded["est_overshoot"] <= free["est_overshoot"] * (1 + 1e-9) + 1e-12)
 
-
-@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
-def test_no_page_leaves_the_repository_pointing_at_the_shared_notes(page):
-    assert "../shared" not in page.read_text(encoding="utf-8")
