@@ -118,13 +118,15 @@ def _raw_tex(text):
 
 def test_no_raw_tex_on_any_site_page(built, page):
     """Every formula of every page (solutions opened) is typeset: no TeX left in the prose, and no
-    MathJax error."""
+    MathJax error. Sphinx loads MathJax only on a page with math (a guide may have none): there
+    the prose must hold no TeX at all, with nothing to wait for."""
     pages = _prose_pages(built["site"])
     for path in pages:
         _open(page, path)
-        page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise")
         page.evaluate("() => { document.querySelectorAll('details').forEach(d => { d.open = true; }); }")
-        page.evaluate("() => MathJax.typesetPromise ? MathJax.typesetPromise() : MathJax.startup.promise")
+        if page.locator("script[src*='mathjax']").count():
+            page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise")
+            page.evaluate("() => MathJax.typesetPromise ? MathJax.typesetPromise() : MathJax.startup.promise")
         prose = page.evaluate(PROSE_JS, "mjx-container")
         assert _raw_tex(prose) == [], path.name
         assert page.locator("mjx-merror").count() == 0, f"{path.name}: a MathJax error"
