@@ -1032,12 +1032,12 @@ def _eso_cases():
 
 @_checker("7.5")
 def check_eso_gains(f) -> Feedback:
-    """Exercise 7.5: ``f(p, g_delta) -> (l1, l2)``, the gains of the ESO on the sliding variable
-    whose error dynamics e(T + delta) = (I - L C) A e(T), A = [[1, g delta], [0, 1]], C = [1, 0],
-    L = [l1, l2], have the double pole p.
+    """Exercise 7.5: ``f(z_o, g_delta) -> (l1, l2)``, the gains of the ESO on the sliding variable
+    whose error dynamics e(T + delta) = (I - L H) F e(T), A = [[1, g delta], [0, 1]], C = [1, 0],
+    L = [l1, l2], have the double pole z_o.
 
     The student's gains are put into that matrix and its characteristic polynomial (trace and
-    determinant) compared with (z - p)^2, on six fixed cases and four drawn at random; then
+    determinant) compared with (z - z_o)^2, on six fixed cases and four drawn at random; then
     the gains drive the library's ESO update on a constant disturbance, which must converge.
     """
     ex = "7.5"
@@ -1049,17 +1049,17 @@ def check_eso_gains(f) -> Feedback:
     def gains(p, gd):
         out, err = _call(f, (p, gd))
         if err:
-            raise _Stop(f"your function raised {err} for p = {p:.6g}, g delta = {gd:.6g}.")
+            raise _Stop(f"your function raised {err} for z_o = {p:.6g}, g delta = {gd:.6g}.")
         if out is None:
             return None
         if isinstance(out, (str, bytes)) or not hasattr(out, "__len__") or len(out) != 2:
             raise _Stop(f"return the two gains (l1, l2) as a tuple of two numbers, got {out!r:.80} "
-                        f"for p = {p:.6g}, g delta = {gd:.6g}.")
+                        f"for z_o = {p:.6g}, g delta = {gd:.6g}.")
         vals = []
         for name, v in zip(("l1", "l2"), out):
             problem = _type_problem(v, f"{name} as a number")
             if problem:
-                raise _Stop(f"for p = {p:.6g}, g delta = {gd:.6g}: {problem.replace('you return', name + ' is')}.")
+                raise _Stop(f"for z_o = {p:.6g}, g delta = {gd:.6g}: {problem.replace('you return', name + ' is')}.")
             vals.append(float(v))
         return vals
 
@@ -1074,10 +1074,10 @@ def check_eso_gains(f) -> Feedback:
             poles = np.roots([1.0, -tr, det])
             shown = ", ".join(f"{complex(z):.6g}" if abs(complex(z).imag) > 0 else f"{complex(z).real:.6g}"
                               for z in poles)
-            return Feedback(False, f"for p = {p:.6g}, g delta = {gd:.6g} your gains ({l1:.6g}, {l2:.6g}) "
-                                   f"put the error poles at [{shown}], not a double pole at {p:.6g}. "
-                                   "Write (I - L C) A out as a 2 x 2 matrix; its characteristic "
-                                   "polynomial z^2 - trace z + det must equal (z - p)^2.", ex)
+            return Feedback(False, f"for z_o = {p:.6g}, g delta = {gd:.6g} your gains ({l1:.6g}, {l2:.6g}) "
+                                   f"put the error poles at [{shown}], not a double pole at z_o = {p:.6g}. "
+                                   "Write (I - L H) F out as a 2 x 2 matrix; its characteristic "
+                                   "polynomial z^2 - trace z + det must equal (z - z_o)^2.", ex)
     # the gains at work: a constant disturbance seen through s' = g (v + d)
     p, gd, d = 0.6, 0.075, 0.3
     out = gains(p, gd)
@@ -1092,7 +1092,7 @@ def check_eso_gains(f) -> Feedback:
     if not _close(d_hat, d, 1e-9, 1e-12):
         return Feedback(False, f"the poles are right, but with your gains the estimate of a constant "
                                f"{d} N m ends at {d_hat:.10g}.", ex)
-    return Feedback(True, "your gains place both error poles at p on ten cases (four of them drawn at "
+    return Feedback(True, "your gains place both error poles at z_o on ten cases (four of them drawn at "
                           "random), and the observer they make estimates a constant disturbance exactly.", ex)
 
 
