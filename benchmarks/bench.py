@@ -118,7 +118,8 @@ def bench_single():
           f"   max state difference {np.abs(X_np - X_lib).max() / scale:.1e} (relative)")
     print(f"   solve_ivp per held period (RK45)     {1e3 * t_ivp:8.1f} ms   ratio {t_ivp / t_lib:6.1f}x"
           f"   max state difference {np.abs(X_ivp - X_lib).max() / scale:.1e} (relative)")
-    return {"vs_solve_ivp": t_ivp / t_lib, "vs_numpy_loop": t_np / t_lib}
+    return {"vs_solve_ivp": t_ivp / t_lib, "vs_numpy_loop": t_np / t_lib,
+            "numpy_per_step": t_np / round(T / ctl.delta)}
 
 
 def bench_sweep(full: bool):
@@ -187,6 +188,29 @@ def bench_slider():
 EX = dict(fl.widgets.EXPLORER_DEFAULTS)
 
 
+def bench_map(per_step_numpy: float):
+    """The live map (notebook 05, the explorer's second tab): ``MapExplorer.update`` on its
+    16 x 16 grid, six changes of setting, median; its cost per case-step against the plain
+    numpy loop's cost per step measured in this process (issue 23's target: 0.5 s per update)."""
+    from flexarm_lib.widgets import MAP_T_FINAL, MapExplorer, map_grid
+    ex = MapExplorer()
+    changes = [dict(k=0.9), dict(k=0.45), dict(boundary=0.0), dict(boundary=0.05),
+               dict(taylor_order=2), dict(taylor_order=1)]
+    times = []
+    for values in changes:
+        t = time.perf_counter()
+        ex.update(**values)
+        times.append(time.perf_counter() - t)
+    deltas, freqs = map_grid()
+    case_steps = sum(round(MAP_T_FINAL / d) for d in deltas) * len(freqs)
+    med = float(np.median(times))
+    print(f"4. live map: MapExplorer.update, 16 x 16 grid ({case_steps / 1e6:.2f} million case-steps)")
+    print(f"   median / slowest                     {med:8.2f} / {max(times):.2f} s   "
+          f"{1e9 * med / case_steps:.0f} ns per case-step, "
+          f"{per_step_numpy / (med / case_steps):.0f}x cheaper than a step of the numpy loop")
+    return {"map_update": med}
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser()
     parser.add_argument("--full", action="store_true", help="run all 1024 single runs")
@@ -194,9 +218,12 @@ def main(argv=None):
     r1 = bench_single()
     r2 = bench_sweep(args.full)
     r3 = bench_slider()
+    r4 = bench_map(r1["numpy_per_step"])
     print("\nsummary: single run {:.0f}x faster than solve_ivp, {:.1f}x faster than a numpy loop; "
-          "sweep {:.0f}x faster than single runs; slowest median slider update {:.0f} ms".format(
-              r1["vs_solve_ivp"], r1["vs_numpy_loop"], r2["sweep_vs_single"], 1e3 * max(r3.values())))
+          "sweep {:.0f}x faster than single runs; slowest median slider update {:.0f} ms; "
+          "map update {:.2f} s".format(
+              r1["vs_solve_ivp"], r1["vs_numpy_loop"], r2["sweep_vs_single"], 1e3 * max(r3.values()),
+              r4["map_update"]))
     return 0
 
 

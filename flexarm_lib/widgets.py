@@ -30,7 +30,9 @@ from .scenarios import operating_points
 __all__ = ["EstimatorExplorer", "NOT_RUNNING", "ExplorerWidget", "Explorer", "hub_inertia_view",
            "HubInertiaExplorer", "EXPLORER_DEFAULTS", "EXPLORER_T_FINAL",
            "EXPLORER_WINDOW", "slider_value", "explorer_run", "nice_limit",
-           "readable_unit", "explorer_title", "metrics_html", "DeltaFrequencyExplorer"]
+           "readable_unit", "explorer_title", "metrics_html", "DeltaFrequencyExplorer",
+           "MapExplorer", "MAP_DEFAULTS", "map_grid", "map_run", "map_layer_limit",
+           "explorer_page"]
 
 
 #: what a notebook shows for an explorer before its kernel runs (no widget state is saved)
@@ -550,3 +552,279 @@ class EstimatorExplorer(DeltaFrequencyExplorer):
     def controls_row(self) -> W.Widget:
         row = super().controls_row()
         return W.VBox([row, self.controls["estimator_bandwidth"]])
+
+
+#: the live map's settings and their defaults (Fig. 5's gains and disturbance amplitude)
+MAP_DEFAULTS = {"k": 0.45, "boundary": 0.05, "amplitude": 0.5, "taylor_order": 1,
+                "controller": "SMCDE"}
+#: the live map's grid: delta [s] and frequency [Hz] ranges, as the maps of notebook 05
+MAP_DELTA_RANGE = (1e-4, 2e-2)
+MAP_FREQUENCY_RANGE = (0.5, 40.0)
+MAP_T_FINAL = 2.0
+MAP_WINDOW = (1.0, 2.0)
+#: colour scales of the two panels (fixed, so that a change of settings reads as a change of colour)
+MAP_PANELS = (("est_error_rms", "estimation error RMS(d - d_est) / A", 1e-4, 2.0),
+              ("vibration_rms", "vibration RMS, 1-2 s [mm]", 1e-3, 50.0))
+
+
+def map_grid(n_delta: int = 16, n_frequency: int = 16) -> tuple[np.ndarray, np.ndarray]:
+    """The live map's axes: ``n_delta`` periods [s] and ``n_frequency`` frequencies [Hz],
+    logarithmically spaced over :data:`MAP_DELTA_RANGE` and :data:`MAP_FREQUENCY_RANGE`.
+
+    Parameters
+    ----------
+    n_delta, n_frequency : int
+        Grid points, 2 .. 64 each.
+    """
+    n_delta = integer("n_delta", n_delta, 2, 64)
+    n_frequency = integer("n_frequency", n_frequency, 2, 64)
+    return (np.geomspace(*MAP_DELTA_RANGE, n_delta), np.geomspace(*MAP_FREQUENCY_RANGE, n_frequency))
+
+
+def map_run(k: float = 0.45, boundary: float = 0.05, amplitude: float = 0.5, taylor_order: int = 1,
+            controller: str = "SMCDE", n_delta: int = 16, n_frequency: int = 16, progress=False):
+    """The sweep behind :class:`MapExplorer`: Fig. 5's arm at rest on its target under
+    ``amplitude sin(2 pi f t)``, 2 s per case, metrics over 1-2 s, on :func:`map_grid`.
+
+    Parameters
+    ----------
+    k : float
+        Switching gain of (6) and (15) [N m], 0.05 .. 2.
+    boundary : float
+        Boundary-layer width Phi (as s); 0 means the signum, up to 0.5.
+    amplitude : float
+        Disturbance amplitude A [N m], 0.01 .. 1.
+    taylor_order : int
+        Order of the extrapolation (14), 0 .. 3 (SMCDE only).
+    controller : str
+        A name of :data:`~flexarm_lib.controllers.CONTROLLERS`.
+    n_delta, n_frequency : int
+        Grid points, 2 .. 64 each.
+
+    Returns
+    -------
+    BatchResult
+        Axes ``delta`` [s] and ``frequency_hz``; metrics as :func:`~flexarm_lib.batch.run_batch`.
+    """
+    from .batch import sweep
+
+    k = slider_value("k", k, 0.05, 2.0)
+    boundary = slider_value("boundary", boundary, 0.0, 0.5)
+    amplitude = slider_value("amplitude", amplitude, 0.01, 1.0)
+    taylor_order = integer("taylor_order", taylor_order, 0, 3)
+    controller = choice("controller", controller, CONTROLLERS)
+    deltas, freqs = map_grid(n_delta, n_frequency)
+    settings = {"controller": controller, "k": k, "boundary": None if boundary == 0 else boundary}
+    cls = CONTROLLERS[controller]
+    if issubclass(cls, SMCDE):
+        settings["taylor_order"] = int(taylor_order)
+    return sweep("fig5", deltas, freqs, amplitude=amplitude, x0_q0=0.0, t_final=MAP_T_FINAL,
+                 window=MAP_WINDOW, progress=progress, **settings)
+
+
+def map_layer_limit(k: float, boundary: float) -> float | None:
+    """delta = 2 Phi / (g k) [s], where the sampled boundary-layer loop stops converging
+    (notebook 05, Exercise 5.3); None for the signum (Phi = 0)."""
+    if boundary == 0:
+        return None
+    from .scenarios import get_scenario
+    sc = get_scenario("fig5")
+    _, ctl, _, _ = sc.build()
+    return 2.0 * boundary / (ctl.g * k)
+
+
+class MapExplorer(Explorer):
+    """The whole (delta, f) map live: the estimation error and the residual vibration of Fig. 5's
+    experiment over a grid of sampling periods and disturbance frequencies, recomputed when the
+    switching gain k, the boundary width Phi, the amplitude A, the Taylor order or the controller
+    change. The paper's operating points are starred; the Nyquist line f = 1/(2 delta) is dashed
+    white; the dotted line is the sampled layer's limit 2 Phi/(g k); diverged cases are grey.
+
+    Parameters
+    ----------
+    n_delta, n_frequency : int
+        Grid points, 2 .. 64 each (default 16 x 16: one update is a few hundred thousand
+        case-steps).
+    **initial
+        Starting values of :data:`MAP_DEFAULTS`.
+
+    Examples
+    --------
+    >>> from flexarm_lib.widgets import MapExplorer
+    >>> m = MapExplorer(n_delta=4, n_frequency=3)
+    >>> res = m.update(k=0.9)
+    >>> res["vibration_rms"].shape
+    (4, 3)
+    """
+
+    def __init__(self, n_delta: int = 16, n_frequency: int = 16, **initial):
+        unknown = set(initial) - set(MAP_DEFAULTS)
+        if unknown:
+            raise UnknownSettingError(f"unknown map setting(s) {sorted(unknown)}; the settings "
+                                      f"are {', '.join(MAP_DEFAULTS)}")
+        super().__init__()
+        self.n_delta, self.n_frequency = (integer("n_delta", n_delta, 2, 64),
+                                          integer("n_frequency", n_frequency, 2, 64))
+        v = {**MAP_DEFAULTS, **initial}
+        v["k"] = slider_value("k", v["k"], 0.05, 2.0)
+        v["boundary"] = slider_value("boundary", v["boundary"], 0.0, 0.5)
+        v["amplitude"] = slider_value("amplitude", v["amplitude"], 0.01, 1.0)
+        v["taylor_order"] = integer("taylor_order", v["taylor_order"], 0, 3)
+        v["controller"] = choice("controller", v["controller"], CONTROLLERS)
+        st = {"description_width": "initial"}
+        cu = False
+        self.controls = {
+            "k": W.FloatSlider(value=v["k"], min=0.05, max=2.0, step=0.05, description="k [N m]",
+                               continuous_update=cu, style=st),
+            "boundary": W.FloatSlider(value=v["boundary"], min=0, max=0.5, step=0.005,
+                                      description="Φ (0 = sgn)", readout_format=".3f",
+                                      continuous_update=cu, style=st),
+            "amplitude": W.FloatSlider(value=v["amplitude"], min=0.01, max=1.0, step=0.01,
+                                       description="A [N m]", continuous_update=cu, style=st),
+            "taylor_order": W.IntSlider(value=v["taylor_order"], min=0, max=3, description="Taylor n",
+                                        continuous_update=cu, style=st),
+            "controller": W.ToggleButtons(options=list(CONTROLLERS), value=v["controller"],
+                                          description="", style={"button_width": "70px"}),
+        }
+        for name, w in self.controls.items():
+            w.add_class(f"flexarm-map-{name.replace('_', '-')}")
+        self.values = v
+        # the map's settings and outcome in words: what a screen reader reads, what a test waits on
+        self.summary = W.HTML()
+        self.summary.add_class("flexarm-map-summary")
+        self._build_figure()
+        self.draw(**v)
+
+    def _build_figure(self):
+        from matplotlib.colors import LogNorm
+        deltas, freqs = map_grid(self.n_delta, self.n_frequency)
+        self.deltas, self.freqs = deltas, freqs
+        self.fig, self.axes = plt.subplots(1, 2, figsize=(10.0, 3.9), sharey=True)
+        self.fig.subplots_adjust(left=0.07, right=0.96, top=0.86, bottom=0.14, wspace=0.28)
+        plt.close(self.fig)
+        d_ms = deltas * 1e3
+        self.meshes, self.grey = [], []
+        blank = np.full((len(freqs), len(deltas)), np.nan)
+        for ax, (_, label, lo, hi) in zip(self.axes, MAP_PANELS):
+            mesh = ax.pcolormesh(d_ms, freqs, np.ma.masked_invalid(blank), shading="nearest",
+                                 norm=LogNorm(vmin=lo, vmax=hi), cmap="viridis")
+            grey = ax.pcolormesh(d_ms, freqs, np.ma.masked_invalid(blank), shading="nearest",
+                                 cmap="Greys", vmin=0, vmax=2)
+            self.meshes.append(mesh)
+            self.grey.append(grey)
+            self.fig.colorbar(mesh, ax=ax, label=label, pad=0.02)
+            dd = np.geomspace(d_ms.min(), d_ms.max(), 100)
+            ax.plot(dd, 1e3 / (2 * dd), color="w", lw=1.2, ls="--")
+            for name, (delta, f_hz) in operating_points().items():
+                ax.plot(delta * 1e3, f_hz, marker="*", ms=11, color="w", mec="k", mew=0.8, ls="none")
+                ax.annotate(name, (delta * 1e3, f_hz), xytext=(6, 2), textcoords="offset points",
+                            fontsize=8, color="w", fontweight="bold")
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlim(d_ms.min(), d_ms.max())
+            ax.set_ylim(freqs.min(), freqs.max())
+            ax.set_xlabel(r"$\delta$ [ms]")
+        self.axes[0].set_ylabel("f [Hz]")
+        self.limit_lines = [ax.axvline(1.0, color="#D55E00", lw=1.2, ls=":") for ax in self.axes]
+        self.title = self.fig.suptitle("", fontsize=10)
+
+    def render(self) -> bytes:
+        """The figure as PNG bytes (a full draw: the meshes cover the panels)."""
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from PIL import Image
+        canvas = FigureCanvasAgg(self.fig)
+        canvas.draw()
+        buf = io.BytesIO()
+        Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3]).save(buf, format="png",
+                                                                        compress_level=1)
+        return buf.getvalue()
+
+    def draw(self, **values):
+        v = {**self.values, **values}
+        result = map_run(n_delta=self.n_delta, n_frequency=self.n_frequency, **v)
+        for mesh, grey, (metric, _, _, _) in zip(self.meshes, self.grey, MAP_PANELS):
+            z = np.asarray(result[metric], dtype=float) * (1 / v["amplitude"] if metric == "est_error_rms"
+                                                           else 1e3)
+            z = np.where(result.diverged | ~np.isfinite(z) | (z <= 0), np.nan, z)
+            mesh.set_array(np.ma.masked_invalid(z.T).ravel())
+            grey.set_array(np.ma.masked_invalid(np.where(result.diverged, 1.0, np.nan).T).ravel())
+        limit = map_layer_limit(v["k"], v["boundary"])
+        for line in self.limit_lines:
+            line.set_visible(limit is not None)
+            if limit is not None:
+                line.set_xdata([limit * 1e3, limit * 1e3])
+        law = "sgn" if v["boundary"] == 0 else f"Φ = {v['boundary']:.3g}"
+        order = f", Taylor order {int(v['taylor_order'])}" if issubclass(CONTROLLERS[v["controller"]], SMCDE) else ""
+        text = (f"{v['controller']}: k = {v['k']:.3g} N m, {law}{order}, "
+                f"d = {v['amplitude']:.3g} sin(2π f t) N m; {int(result.diverged.sum())} of "
+                f"{result.diverged.size} cases diverged (grey)")
+        if v["controller"] == "SMC":
+            text += "; SMC estimates nothing: its error is d itself"
+        self.title.set_text(text)
+        self.summary.value = f"<p>{text}</p>"
+        self.values = v
+        self.result = result
+        self.notice = ""
+        return result
+
+    def update(self, **settings):
+        """Recompute the map for new settings (any of :data:`MAP_DEFAULTS`) and redraw it, as a
+        slider move does; returns the new :class:`~flexarm_lib.batch.BatchResult`. A bad value is
+        refused (FlexarmError naming it and its range) before anything is computed."""
+        unknown = set(settings) - set(MAP_DEFAULTS)
+        if unknown:
+            raise UnknownSettingError(f"unknown map setting(s) {sorted(unknown)}; the settings "
+                                      f"are {', '.join(MAP_DEFAULTS)}")
+        result = self.draw(**settings)
+        self.n_updates += 1
+        self.image.value = self.render()
+        return result
+
+    def _safe_update(self, **values):
+        if getattr(self, "_holding", False):
+            return
+        try:
+            self.update(**values)
+            self.error = None
+            self.message.value = ""
+        except Exception as exc:  # shown to the student, never raised into the widget loop
+            self.error = f"{type(exc).__name__}: {exc}"
+            self.message.value = f"<pre style='color:#b00020'>Could not update: {self.error}</pre>"
+            self.mark_stale(True)
+            return
+        self.mark_stale(False)
+
+    def controls_row(self) -> W.Widget:
+        c = self.controls
+        return W.VBox([W.HBox([W.VBox([c["k"], c["boundary"], c["amplitude"]]),
+                               W.VBox([c["taylor_order"], c["controller"]])]), self.summary])
+
+    def stale_parts(self) -> list:
+        return [self.image, self.summary]
+
+
+def explorer_page(n_delta: int = 16, n_frequency: int = 16) -> W.Tab:
+    """The explorer page (``make app``): two views in tabs, one run
+    (:class:`DeltaFrequencyExplorer`) and the whole map (:class:`MapExplorer`). The map is
+    computed the first time its tab is opened, so that the page shows its first view at once.
+
+    Parameters
+    ----------
+    n_delta, n_frequency : int
+        The map's grid, 2 .. 64 each.
+    """
+    n_delta = integer("n_delta", n_delta, 2, 64)
+    n_frequency = integer("n_frequency", n_frequency, 2, 64)
+    one = DeltaFrequencyExplorer().widget()
+    holder = W.VBox([W.HTML("<p class='flexarm-map-waiting'>Computing the map of "
+                            f"{n_delta} x {n_frequency} runs…</p>")])
+    tabs = W.Tab(children=[one, holder])
+    tabs.titles = ("One run", "The whole (δ, f) map")
+    tabs.map_explorer = None
+
+    def open_map(change):
+        if change["new"] == 1 and tabs.map_explorer is None:
+            tabs.map_explorer = MapExplorer(n_delta=n_delta, n_frequency=n_frequency)
+            holder.children = [tabs.map_explorer.widget()]
+    tabs.observe(open_map, names="selected_index")
+    return tabs

@@ -265,6 +265,27 @@ def test_explorer_is_usable_from_the_keyboard_alone(app_url, browser):
         page.close()
 
 
+def test_explorer_page_second_tab_draws_the_whole_map_live(app_url, browser):
+    """The map tab: computed when opened; a typed switching gain recomputes it. Each step waits
+    for the summary line to name the new value (what it then checks), not for the image."""
+    page = _recording_page(browser)
+    try:
+        page.goto(app_url, timeout=60_000)
+        page.wait_for_selector(".flexarm-metrics-box table", timeout=60_000)
+        page.get_by_role("tab", name="The whole (δ, f) map").click()
+        summary = ".flexarm-map-summary"
+        first = _wait_text(page, summary, "t => t.includes('k = 0.45 N m')", timeout=120_000)
+        assert "cases diverged" in first
+        _set_slider(page, "flexarm-map-k", "0.9")
+        _wait_text(page, ".flexarm-map-k .widget-readout", "t => parseFloat(t) === 0.9")
+        second = _wait_text(page, summary, "t => t.includes('k = 0.9 N m')", timeout=120_000)
+        assert second != first
+        assert page.locator("img.flexarm-figure").count() >= 2
+        assert page.outside == []
+    finally:
+        page.close()
+
+
 def test_explorer_page_has_no_serious_or_critical_accessibility_violation(app_url, browser):
     """axe-core (book/package-lock.json) on the Voila page once its widgets are up: the
     template names each slider's handle and gives the figure its alt text (ipywidgets does
