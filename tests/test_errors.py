@@ -239,7 +239,7 @@ each(
 each(
     "frequencies_vs_hub_inertia",
     lambda v: fl.frequencies_vs_hub_inertia(P, v),
-    [STR, None, [NAN], [-1.0], np.ones(10**9)[:0]],
+    [STR, None, [NAN], [-1.0], np.array([])],
 )
 each(
     "flexible_frequency_response(omega)",
