@@ -5,7 +5,7 @@ subjected to disturbances" (a Letter to the Editor; the course summarises it in
 notebooks/00_the_paper.ipynb). Each module is one box of the data flow:
 parameters -> modes -> models -> controllers -> simulator -> metrics -> plots / widgets.
 """
-from . import scoreboard
+from . import defaults, scoreboard, settings
 from .animation import arm_animation_html, arm_positions
 from .audit import STEEL_DENSITY, audit_table1
 from .batch import (
@@ -25,6 +25,8 @@ from .controllers import (
     ControllerError,
     DigitalController,
     SlidingSurface,
+    SMCDESettings,
+    SMCSettings,
     damped_surface,
     design_surface,
     extrapolation_weights,
@@ -93,6 +95,7 @@ from .sensors import (
     modal_rms,
     simulate_with_sensors,
 )
+from .settings import ControllerSettings, IgnoredSettingError, setting
 from .simulator import SimulationError, SimulationResult, simulate
 
 __all__ = [
@@ -114,4 +117,6 @@ __all__ = [
     "prediction_filter", "modal_rms", "SensorChain",
     "SensorError", "SensorSpec", "simulate_with_sensors", "RigObserver", "LoopError", "loop_matrix",
     "loop_eigenvalues", "dominant_eigenvalue", "arm_animation_html", "arm_positions", "QUANTISED_NOTE",
+    "defaults", "settings", "setting", "ControllerSettings", "IgnoredSettingError", "SMCSettings",
+    "SMCDESettings",
 ]

@@ -6,11 +6,14 @@ disturbance frequency):
 1. **Cases.** Every point of the grid of named axes is a :class:`~flexarm_lib.scenarios.Scenario`
    (validated like any run), built into its plant, controller and disturbance by the scenario
    itself, so a case is exactly the single run ``run_scenario`` would do.
-2. **Groups.** Cases that share their structure (plant, controller class and the settings that
-   are not numbers, the kinds of disturbance parts) run together.
-3. **Law.** Per group, :meth:`SMC.stacked <flexarm_lib.controllers.SMC.stacked>` turns the cases'
-   controllers into one whose numbers are arrays over the cases: the control law that runs here
-   is the very ``step`` of the single controller, on arrays.
+2. **Groups.** Cases that share their structure run together: their models (the scenario's
+   declared key, parameters and plant modes), the controller class and its settings declared as
+   structure (:func:`~flexarm_lib.controllers.batch_key`), the kinds of disturbance parts.
+3. **Law.** Per group, :func:`~flexarm_lib.controllers.stacked` turns the cases' controllers
+   into one whose number settings are arrays over the cases: the control law that runs here is
+   the very ``step`` of the single controller, on arrays. A class declared not ``vectorised``
+   (any :class:`~flexarm_lib.controllers.DigitalController`) steps one object per case
+   (:class:`CaseByCase`).
 4. **Plant and disturbance.** Each case carries its plant, all its flexible modes and its
    disturbance's exosystem in one augmented state [x; z], propagated exactly by that case's
    matrix exponential (:func:`~flexarm_lib.simulator.augmented`); steps are placed by
@@ -35,16 +38,18 @@ import numpy as np
 import scipy.linalg
 
 from ._checks import check_memory, check_time, finite_number, integer, record_cost
-from .controllers import DigitalController
-from .disturbances import Constant, Sine, Step, disturbance_from_spec
-from .exceptions import FlexarmError, MissingAttributeError, UnknownNameError
+from .controllers import CONTROLLERS, batch_key, declared_settings, restrict, stacked
+from .disturbances import Constant, Sine, Step
+from .exceptions import FlexarmError, MissingAttributeError, UnknownNameError, UnknownSettingError
 from .metrics import METRICS, WindowAccumulator, held_system, period_gramians, step_correction
 from .progress import Progress
-from .scenarios import Scenario, get_scenario
+from .scenarios import GENERAL_FIELDS, Scenario, get_scenario
+from .scenarios import _models as _scenario_models
+from .settings import setting_names
 from .simulator import DIVERGENCE_LIMIT, augmented, zoh
 
 __all__ = ["BATCH_METRICS", "SWEEP_METRICS", "DISTURBANCE_AXES", "SweepError", "BatchKeyError",
-           "BatchAttributeError", "BatchResult",
+           "BatchAttributeError", "IgnoredBatchSettingError", "CaseByCase", "BatchResult",
            "SweepResult", "WindowAccumulator", "run_batch", "sweep"]
 
 #: metrics of every batch case, each an array over the grid: those of a single run
@@ -240,25 +245,43 @@ def _axis_values(name, values):
     return out
 
 
-def _check_controller_settings(base: Scenario, axes: dict) -> None:
-    """Refuse an axis that no controller of the batch reads (declared by each class's
-    ``scenario_settings``): its cases would be identical without a word. (A fixed setting
-    the controller ignores is one case, labelled by its controller: kept, so that one set of
-    settings can be passed to every controller.)"""
-    from .controllers import CONTROLLERS
-    names = [str(c) for c in axes["controller"]] if "controller" in axes else [base.controller]
-    classes = [CONTROLLERS[n] for n in names if n in CONTROLLERS]
-    declared = [getattr(cls, "scenario_settings", None) for cls in classes]
-    if not classes or any(d is None for d in declared):
-        return                          # a class that declares nothing: nothing to check
-    readers = lambda cls: getattr(cls, "scenario_settings", ())
-    known = set().union(*(readers(cls) for cls in CONTROLLERS.values()))
-    for name in axes:
-        if name in known and not any(name in d for d in declared):
-            raise SweepError(f"{name!r} is an axis of this batch, but "
-                             f"{' and '.join(names)} ignore{'s' if len(names) == 1 else ''} it: "
-                             f"every case would be the same. It is read by "
-                             f"{', '.join(n for n, c in CONTROLLERS.items() if name in readers(c))}")
+class IgnoredBatchSettingError(SweepError, UnknownSettingError):
+    """An axis or fixed setting the batch's controllers do not declare (also a ``TypeError``)."""
+
+
+def _controller_names(base: Scenario, axes: dict, fixed: dict) -> list:
+    if "controller" in axes:
+        names = [str(c) for c in axes["controller"]]
+    else:
+        names = [fixed.get("controller", base.controller)]
+    for n in names:
+        if n not in CONTROLLERS:
+            raise SweepError(f"controller must be one of {', '.join(map(repr, CONTROLLERS))}, "
+                             f"got {n!r}")
+    return names
+
+
+def _check_controller_settings(names: list, axes: dict, fixed: dict) -> None:
+    """Refuse an axis or a fixed setting that no controller of the batch declares, naming it
+    (its cases would be identical without a word). With several controllers (a
+    ``controller`` axis) a setting declared by one of them is given to those that declare it,
+    and the cases of the others repeat along that axis."""
+    declared = {n: setting_names(CONTROLLERS[n].Settings) for n in names}
+    ignored = [k for k in list(axes) + list(fixed)
+               if k not in GENERAL_FIELDS and k not in DISTURBANCE_AXES
+               and k not in ("name", "title") and not any(k in d for d in declared.values())]
+    if ignored:
+        readers = declared_settings()
+        said = "; ".join(f"{k!r} is read by {', '.join(n for n, s in readers.items() if k in s)}"
+                         for k in ignored if any(k in s for s in readers.values()))
+        kind = lambda k: "an axis" if k in axes else "a fixed setting"
+        raise IgnoredBatchSettingError(
+            f"{', '.join(f'{k!r} is {kind(k)} of this batch' for k in ignored)}, but "
+            f"{' and '.join(names)} ignore{'s' if len(names) == 1 else ''} "
+            f"{'it' if len(ignored) == 1 else 'them'}: every case would "
+            f"be the same{'. ' + said if said else ''}. The settings of "
+            f"{' and '.join(names)}: {', '.join(sorted(set().union(*declared.values())))}; "
+            f"the general ones: {', '.join(GENERAL_FIELDS)}")
 
 
 def _with_disturbance_setting(dist, name, value):
@@ -279,10 +302,14 @@ def _with_disturbance_setting(dist, name, value):
 
 
 def _case(base: Scenario, point: dict) -> Scenario:
-    fields = {k: v for k, v in point.items() if k not in DISTURBANCE_AXES}
-    if "disturbance" in fields:
-        fields["disturbance"] = disturbance_from_spec(fields["disturbance"])
-    sc = dataclasses.replace(base, **fields) if fields else base
+    """The scenario of one grid point: the base with the point's general fields and the
+    settings its controller declares (a setting only another controller of the batch declares
+    is not its: checked by :func:`_check_controller_settings`)."""
+    changes = {k: v for k, v in point.items() if k not in DISTURBANCE_AXES}
+    cls = CONTROLLERS[changes.get("controller", base.controller)]
+    names = setting_names(cls.Settings)
+    changes = {k: v for k, v in changes.items() if k in GENERAL_FIELDS or k in names}
+    sc = base.replace(**changes) if changes else base
     dist = sc.disturbance
     for name in DISTURBANCE_AXES:
         if name in point:
@@ -303,11 +330,15 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, allow_long: bo
         A scenario of ``data/scenarios.json`` ("fig3" ... "fig6") or a Scenario object.
     grid : dict
         axis name -> sequence of values; the result has one dimension per axis, in this order.
-        An axis is any scenario setting (``delta`` [s], ``taylor_order``, ``boundary``, ``k``
-        [N m], ``controller`` (a name of :data:`~flexarm_lib.controllers.CONTROLLERS`),
-        ``jump_threshold``, ``torque_limit``, ``c``, ``x0_q0``, ``plant_modes``, ``disturbance``
-        (specs) ...), or a setting of the disturbance's one part: ``amplitude`` [N m],
-        ``frequency_hz`` [Hz] and ``phase`` of a sine, ``t_start`` [s] of a step.
+        An axis is a general scenario field (``controller`` (a name of
+        :data:`~flexarm_lib.controllers.CONTROLLERS`), ``torque_limit``, ``x0_q0``,
+        ``plant_modes``, ``disturbance`` (specs) ...), any setting a batch controller declares
+        (``delta`` [s], ``k`` [N m], ``boundary``, ``c``, ``taylor_order``, ``jump_threshold``,
+        ``estimator_bandwidth``, a registered class's own such as the README's ``tau``), or a
+        setting of the disturbance's one part: ``amplitude`` [N m], ``frequency_hz`` [Hz] and
+        ``phase`` of a sine, ``t_start`` [s] of a step. An axis or fixed setting that no
+        controller of the batch declares is refused (IgnoredBatchSettingError, naming it); with
+        a ``controller`` axis, a setting goes to the controllers that declare it.
     progress : bool or None
         Show a progress bar; None (default): in a notebook, for a batch estimated above 2 s.
     allow_long : bool
@@ -350,20 +381,20 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, allow_long: bo
     if overlap:
         raise SweepError(f"{sorted(overlap)} is both an axis and a fixed setting of this batch; "
                          f"give it in one place only (as an axis: a list of its values)")
+    general = {k: v for k, v in settings.items() if k in GENERAL_FIELDS}
+    fixed = {k: v for k, v in settings.items() if k not in GENERAL_FIELDS}
     if isinstance(scenario, Scenario):
-        fixed = dict(settings)
-        if "disturbance" in fixed:
-            fixed["disturbance"] = disturbance_from_spec(fixed["disturbance"])
-        base = dataclasses.replace(scenario, **fixed) if fixed else scenario
+        base = scenario.replace(**general) if general else scenario
         name = scenario.name
     else:
-        base = get_scenario(scenario, **settings)
+        base = get_scenario(scenario, **general)
         name = scenario
-    field_names = {f.name for f in dataclasses.fields(Scenario)} - {"name", "title"}
-    unknown = set(grid) - field_names - set(DISTURBANCE_AXES)
+    known = set().union(*(setting_names(c.Settings) for c in CONTROLLERS.values()))
+    unknown = set(grid) - set(GENERAL_FIELDS) - known - set(DISTURBANCE_AXES)
     if unknown:
-        raise SweepError(f"unknown axis {sorted(unknown)}; an axis is a scenario setting "
-                         f"({', '.join(sorted(field_names))}) or {', '.join(DISTURBANCE_AXES)}")
+        raise SweepError(f"unknown axis {sorted(unknown)}; an axis is a general scenario setting "
+                         f"({', '.join(GENERAL_FIELDS)}), a setting a controller declares "
+                         f"({', '.join(sorted(known))}) or {', '.join(DISTURBANCE_AXES)}")
     lengths = [_axis_length(axis, values) for axis, values in grid.items()]
     n_cases = math.prod(lengths)
     na_ = 2 * base.plant_modes + 2 + max(base.disturbance.n_states, 2)
@@ -371,7 +402,15 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, allow_long: bo
                  f"a batch of {' x '.join(map(str, lengths))} = {n_cases} cases",
                  "use fewer values per axis (or split the grid into several batches)")
     axes = {axis: _axis_values(axis, values) for axis, values in grid.items()}
-    _check_controller_settings(base, axes)
+    names = _controller_names(base, axes, fixed)
+    _check_controller_settings(names, axes, fixed)
+    if fixed:                # the controller settings every case shares, where it declares them
+        own = setting_names(CONTROLLERS[base.controller].Settings)
+        mine = {k: v for k, v in fixed.items() if k in own}
+        base = base.replace(**mine) if mine else base
+        others = {k: v for k, v in fixed.items() if k not in own}
+    else:
+        others = {}
     shape = tuple(len(v) for v in axes.values())
     n_cases = int(np.prod(shape))
     modes = max([base.plant_modes] + [integer("plant_modes", v, 1, 50, SweepError)
@@ -380,7 +419,7 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, allow_long: bo
     check_memory(8.0 * n_cases * (na_**2 + (_CHUNK + 2) * (na_ + 4) + 60),
                  f"a batch of {' x '.join(map(str, shape))} = {n_cases} cases",
                  "use fewer values per axis (or split the grid into several batches)")
-    cases = [_case(base, dict(zip(axes, point)))
+    cases = [_case(base, {**others, **dict(zip(axes, point))})
              for point in itertools.product(*axes.values())]
     if any(c.disturbance.functions for c in cases):
         raise SweepError("a disturbance given as a function of time has no exosystem and cannot "
@@ -394,11 +433,8 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, allow_long: bo
     started = time.perf_counter()
     built = [c.build() for c in cases]
     groups: dict = {}
-    for i, (plant, ctl, _, dist) in enumerate(built):
-        if not hasattr(type(ctl), "stacked"):
-            raise SweepError(f"{type(ctl).__name__} cannot run in a batch: it has no stacked() to run "
-                             f"its cases as arrays (subclass flexarm_lib.SMC to get it); run it with simulate()")
-        key = (id(plant), ctl.batch_key(), tuple(type(p) for p in dist.parts))
+    for i, (_, ctl, _, dist) in enumerate(built):
+        key = (cases[i].model_key, batch_key(ctl), tuple(type(p) for p in dist.parts))
         groups.setdefault(key, []).append(i)
     metrics = {m: np.full(n_cases, np.nan) for m in BATCH_METRICS}
     diverged = np.zeros(n_cases, dtype=bool)
@@ -419,15 +455,16 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, allow_long: bo
     record_cost("batch", time.perf_counter() - started, work)
     return BatchResult(axes=axes, metrics={m: v.reshape(shape) for m, v in metrics.items()},
                        diverged=diverged.reshape(shape), scenario=name,
-                       settings=_shared_settings(base, axes),
+                       settings=_shared_settings(base, axes, others),
                        window=base.window if "window" not in axes else None,
                        aliased=aliased.reshape(shape),
                        beyond_small_deflection=beyond.reshape(shape))
 
 
-def _shared_settings(base: Scenario, axes: dict) -> dict:
+def _shared_settings(base: Scenario, axes: dict, others: dict) -> dict:
     out = {f.name: getattr(base, f.name) for f in dataclasses.fields(Scenario)
-           if f.name not in axes and f.name not in ("name", "title")}
+           if f.name not in axes and f.name not in ("name", "title", "settings")}
+    out.update({k: v for k, v in {**base.setting_values, **others}.items() if k not in axes})
     if len(base.disturbance.parts) == 1 and "amplitude" not in axes and "disturbance" not in axes:
         out["amplitude"] = getattr(base.disturbance.parts[0], "amplitude", None)
     return out
@@ -499,7 +536,7 @@ def _run_group(cases, built, bar, done):
                             [b[3].max_frequency for b in built])
     lim = np.array([math.inf if c.torque_limit is None else c.torque_limit for c in cases])
     limited = bool(np.isfinite(lim).any())
-    law: DigitalController = type(built[0][1]).stacked([b[1] for b in built])
+    law = _law([b[1] for b in built], cases[0])
     diverged = np.zeros(nc, dtype=bool)
     buf_w = np.empty((_CHUNK, nc, nw))               # [x; z; u; d_est] at the samples
     Nmax, k = int(counts[0]), 0
@@ -507,7 +544,7 @@ def _run_group(cases, built, bar, done):
         while k < Nmax:
             na = int(np.sum(counts > k))
             if na != law.n_cases:
-                law.restrict(na)
+                _restrict(law, cases[0], na)
             seg_end = int(counts[na - 1])
             Pa, Ga, la = Phi[:na], Gam[:na], lim[:na]
             while k < seg_end:
@@ -543,14 +580,70 @@ def _run_group(cases, built, bar, done):
     return {m: v[inverse] for m, v in out.items()}, diverged[inverse]
 
 
+class CaseByCase:
+    """The cases of a controller class that is not ``vectorised``, stepped one object each:
+    the batch's view of any :class:`~flexarm_lib.controllers.DigitalController` (``step`` on
+    the rows of the state returns the array of the cases' torques; ``s``, ``d_est``, ``d_avg``
+    are read back as arrays)."""
+
+    def __init__(self, controllers):
+        self.cases = list(controllers)
+        self.n_cases = len(self.cases)
+        for c in self.cases:
+            c.reset()
+
+    def step(self, rows):
+        cols = rows.T.tolist()
+        return np.array([float(c.step(tuple(x))) for c, x in zip(self.cases, cols)])
+
+    def applied(self, u):
+        for c, v in zip(self.cases, np.asarray(u).tolist()):
+            c.applied(v)
+
+    def restrict(self, n: int) -> None:
+        self.cases = self.cases[:n]
+        self.n_cases = n
+
+    @property
+    def d_est(self):
+        return np.array([float(c.d_est) for c in self.cases])
+
+
+def _law(controllers, case):
+    """One object stepping every case of a group: the stacked law of a ``vectorised`` class
+    (:func:`~flexarm_lib.controllers.stacked`), else the cases one by one."""
+    cls = type(controllers[0])
+    if not cls.vectorised:
+        return CaseByCase(controllers)
+    _, cm = _scenario_models(case.parameters, case.plant_modes)
+    return stacked(controllers, cm)
+
+
+def _restrict(law, case, n: int) -> None:
+    if isinstance(law, CaseByCase):
+        law.restrict(n)
+    else:
+        restrict(law, _scenario_models(case.parameters, case.plant_modes)[1], n)
+
+
+#: what numpy says when a law branches on an array (``if s > 0``) or hands one to ``math``
+_NOT_ON_ARRAYS = ("truth value of an array", "only length-1 arrays", "only 0-dimensional arrays",
+                  "only integer scalar arrays")
+
+
 def _step(law, rows):
-    """The stacked law on the rows of the state; refuses a law that does not run on arrays."""
+    """The stacked law on the rows of the state. A law declared ``vectorised`` that branches
+    on an array (numpy's ambiguity error) is refused, naming the fix; any other error of the
+    law is its own and propagates."""
     try:
         u = law.step(rows)
     except (TypeError, ValueError) as exc:
-        raise SweepError(f"{type(law).__name__} cannot run in a batch: its step does not work on "
-                         f"arrays over cases ({exc}); write its branches with "
-                         f"flexarm_lib.controllers.switching / where, or run it with simulate()") from None
+        if not any(m in str(exc) for m in _NOT_ON_ARRAYS):
+            raise
+        raise SweepError(f"{type(law).__name__} cannot run in a batch as declared: it says "
+                         f"vectorised = True but its step does not work on arrays over cases "
+                         f"({exc}); write its branches with flexarm_lib.controllers.switching / "
+                         f"where, or declare vectorised = False (then each case steps alone)") from None
     u = np.asarray(u, dtype=float)
     if u.shape != (rows.shape[1],):
         raise SweepError(f"{type(law).__name__} cannot run in a batch: its step returned shape "

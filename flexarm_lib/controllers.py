@@ -7,35 +7,65 @@ hold). The same object runs in :func:`~flexarm_lib.simulator.simulate`, in a tes
 it hand-made samples, and behind a widget. The arithmetic is plain Python on floats: a step is
 a handful of multiplications, and numpy's per-call overhead would dominate it.
 
+Each class declares its settings once, in ``Settings``: a frozen dataclass of
+:func:`~flexarm_lib.settings.setting` fields (unit, range, default from
+:mod:`flexarm_lib.defaults`, and whether a batch may vary it per case), validated once when it
+is made. Constructors take the model, then the settings by keyword only:
+``SMCDE(model, k=0.45, boundary=0.05, taylor_order=1)``; a setting the class does not declare is
+refused, naming it. :class:`DigitalController` is the whole contract the runners use.
+
 The batch runner (:mod:`flexarm_lib.batch`) runs the *same* ``step`` on arrays over cases:
-:meth:`SMC.stacked` turns one controller per case into one whose numbers are arrays, and the
-law is written so that it means the same on floats and on arrays (:func:`switching` and
-:func:`where` are its only branches). There is one description of each law.
+:func:`stacked` stacks the cases' declared settings (per-case numbers become arrays) and the
+class's ``configure`` sets the law up from them; the law is written so that it means the same on
+floats and on arrays (:func:`switching` and :func:`where` are its only branches). There is one
+description of each law.
 
 The controllers a scenario, a sweep, a widget or the command line can name are in
-:data:`CONTROLLERS`; a new one is a subclass plus ``@register_controller``.
+:data:`CONTROLLERS`; a new one is a class implementing the Protocol (or a subclass of
+:class:`SMC`) plus ``@register_controller``.
+
+Examples
+--------
+>>> import flexarm_lib as fl
+>>> cm = fl.control_model(fl.load_parameters("table1_calibrated"))
+>>> fl.SMC(cm, k=0.45, boundary=0.05).describe()
+'SMC: k = 0.45 N m, sat(s/0.05), delta = 1 ms'
 """
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
 from math import comb, factorial
-from typing import Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 import scipy.linalg
 
-from ._checks import finite_number, integer
+from . import defaults
+from ._checks import finite_number
 from .exceptions import FlexarmError
 from .models import ArmModel
+from .settings import (
+    ControllerError,
+    ControllerSettings,
+    setting,
+    setting_fields,
+    setting_names,
+    settings_from,
+    stack_settings,
+    structure_key,
+    take_settings,
+    take_value,
+    value_key,
+)
 
-__all__ = ["ControllerError", "SlidingSurface", "DigitalController", "CONTROLLER_MEMBERS",
-           "CONTROLLERS", "register_controller", "switching", "dot", "where", "SMC", "SMCDE", "SMCPE",
-           "extrapolation_weights", "design_surface", "damped_surface"]
-
-
-class ControllerError(FlexarmError):
-    """A controller was given a gain, period or option outside its allowed range."""
+__all__ = ["ControllerError", "SlidingSurface", "SampledController", "DigitalController",
+           "CONTROLLER_MEMBERS", "CONTRACT_MEMBERS",
+           "CONTROLLERS", "register_controller", "declared_settings", "build_controller",
+           "batch_key", "stacked", "restrict", "switching", "dot", "where", "SMCSettings",
+           "SMCDESettings", "SMC", "SMCDE", "SMCPE", "extrapolation_weights", "design_surface",
+           "damped_surface"]
 
 
 def _finite(name: str, value, positive: bool = False, nonnegative: bool = False) -> float:
@@ -135,18 +165,19 @@ class SlidingSurface:
 
 
 # --------------------------------------------------------------------------------------------
-# the contract simulate() relies on
+# the contract every runner relies on
 # --------------------------------------------------------------------------------------------
 @runtime_checkable
-class DigitalController(Protocol):
-    """What :func:`~flexarm_lib.simulator.simulate` uses of a controller, exactly.
+class SampledController(Protocol):
+    """The part of :class:`DigitalController` that :func:`~flexarm_lib.simulator.simulate`
+    uses, exactly (so that a class written in an exercise runs there with these alone).
 
     Per sample the simulator calls ``step(x)`` with the measured control-model state and holds
     the returned torque for ``delta`` seconds; when an actuator limit clips that torque it calls
     ``applied(u)`` with the torque actually applied. After each step it records ``s``,
     ``d_est`` and ``d_avg`` (NaN where there is no average), and it uses ``surface.c`` to
     compute s on the fine output grid and ``describe()`` to label the result. ``reset()`` is
-    called once before the run. :class:`SMC`, :class:`SMCDE` and :class:`SMCPE` implement it.
+    called once before the run.
     """
 
     delta: float
@@ -164,9 +195,52 @@ class DigitalController(Protocol):
     def describe(self) -> str: ...
 
 
-#: the members of DigitalController, in the order simulate names the missing ones
+@runtime_checkable
+class DigitalController(SampledController, Protocol):
+    """Everything the runners (:func:`~flexarm_lib.simulator.simulate`, the scenarios, the batch
+    runner, :func:`~flexarm_lib.loop.loop_matrix`, the explorer and the command line) use of a
+    controller: the whole contract, :class:`SampledController` plus its declaration.
+
+    Class attributes:
+
+    * ``name``: the name scenarios, batches, widgets and the command line use.
+    * ``Settings``: a frozen dataclass (a :class:`~flexarm_lib.settings.ControllerSettings`) of
+      :func:`~flexarm_lib.settings.setting` fields, the settings it can be told, each with its
+      unit, range, default and whether a batch may vary it per case; it must declare ``delta``,
+      the sampling period [s]. ``cls(model, **settings)`` builds the controller on the control
+      model (3), keyword-only after the model.
+    * ``memory``: the attribute names that carry its state from one sample to the next (what
+      ``loop_matrix`` perturbs, and what a batch keeps per case).
+    * ``vectorised``: True if ``configure`` and ``step`` also work when the number settings are
+      arrays over cases and the state is given as rows of arrays (then a batch runs all cases
+      as one object); False: the batch steps one object per case.
+
+    Instance members beyond :class:`SampledController`: ``u``, the torque of the last step
+    (what an observer of ``loop_matrix`` or the sensors is given), ``settings``, the instance it
+    was built from, and ``configure(model, settings)``, which sets the law up from validated
+    settings (called by the constructor, and by the batch with array settings when
+    ``vectorised``). :class:`SMC` and its subclasses implement it all.
+    """
+
+    name: ClassVar[str]
+    Settings: ClassVar[type]
+    memory: ClassVar[tuple]
+    vectorised: ClassVar[bool]
+    settings: Any
+    u: float
+
+    def configure(self, model: ArmModel, settings) -> None: ...
+
+
+#: the members of SampledController (what simulate uses), in the order it names missing ones
 CONTROLLER_MEMBERS = ("delta", "surface", "s", "d_est", "d_avg", "reset", "step", "applied",
                       "describe")
+#: every member of DigitalController
+CONTRACT_MEMBERS = ("name", "Settings", "memory", "vectorised", "settings", "u", "configure") + \
+    CONTROLLER_MEMBERS
+#: the members a class (not yet an instance) must have
+CLASS_MEMBERS = ("name", "Settings", "memory", "vectorised", "configure", "reset", "step",
+                 "applied", "describe")
 
 
 # --------------------------------------------------------------------------------------------
@@ -177,7 +251,7 @@ def switching(s, boundary=None):
     practical implementation (the boundary layer of width boundary in s).
 
     ``s`` is a float (one controller) or an array over cases (a stacked controller of the batch
-    runner, :meth:`SMC.stacked`; then ``boundary`` may be an array too): the one switching law of
+    runner, :func:`stacked`; then ``boundary`` may be an array too): the one switching law of
     every controller here.
     """
     if isinstance(s, np.ndarray):
@@ -192,7 +266,7 @@ def dot(coefficients, x):
     """c1 x[0] + c2 x[1] + c3 x[2] + c4 x[3]: for a state tuple of floats, and for a stacked
     controller's state, a (4, cases) array (then the coefficients are floats or arrays over
     the cases)."""
-    if isinstance(coefficients, np.ndarray):       # one set for all cases (see SMC.stacked)
+    if isinstance(coefficients, np.ndarray):       # one set for all cases (see stacked)
         return coefficients @ x
     c1, c2, c3, c4 = coefficients
     return c1 * x[0] + c2 * x[1] + c3 * x[2] + c4 * x[3]
@@ -212,67 +286,106 @@ CONTROLLERS: dict[str, type] = {}
 def register_controller(cls: type) -> type:
     """Add a controller class to :data:`CONTROLLERS` under its ``name`` (use as a decorator).
 
-    The class must implement :class:`DigitalController` and build itself from a scenario with
-    ``from_scenario(model, scenario)`` (the subclasses of :class:`SMC` inherit both).
+    The class must have the class members of :class:`DigitalController` (``name``,
+    ``Settings`` declaring ``delta``, ``memory``, ``vectorised``, ``configure``, ``reset``,
+    ``step``, ``applied``, ``describe``); the subclasses of :class:`SMC` inherit all but the
+    name. Refused with ControllerError naming what is missing.
     """
     name = getattr(cls, "name", None)
     if not isinstance(name, str) or not name:
         raise ControllerError(f"{cls!r} needs a class attribute 'name' (a non-empty string)")
-    missing = [m for m in CONTROLLER_MEMBERS + ("from_scenario",)
-               if m not in ("s", "d_est", "d_avg", "delta", "surface") and not hasattr(cls, m)]
+    missing = [m for m in CLASS_MEMBERS if not hasattr(cls, m)]
     if missing:
         raise ControllerError(f"{cls.__name__} lacks {', '.join(missing)}: a controller implements "
-                              f"DigitalController and from_scenario")
+                              f"flexarm_lib.DigitalController")
+    try:
+        names = [f.name for f in setting_fields(cls.Settings)]
+    except FlexarmError as exc:
+        raise ControllerError(f"{cls.__name__}.Settings: {exc}") from None
+    if "delta" not in names:
+        raise ControllerError(f"{cls.__name__}.Settings must declare 'delta', the sampling "
+                              f"period [s]")
     CONTROLLERS[name] = cls
     return cls
 
 
-def _numeric(v) -> bool:
-    """A float setting, which may differ between the cases of a batch (an int, such as a
-    Taylor order, is structure: it must not)."""
-    return isinstance(v, (float, np.floating))
+def declared_settings() -> dict:
+    """controller name -> the scenario names of its declared settings (for messages saying who
+    reads a setting)."""
+    return {n: tuple(setting_names(c.Settings)) for n, c in CONTROLLERS.items()}
 
 
-def _same(a, b) -> bool:
-    if a is b:
-        return True
-    try:
-        return bool(a == b)
-    except Exception:
-        return False
+def build_controller(cls: type, model: ArmModel, settings):
+    """The controller ``cls(model, **settings)`` for a validated ``Settings`` instance."""
+    return cls(model, **{f.name: getattr(settings, f.name) for f in setting_fields(settings)})
 
 
-def _stack(name: str, values: list):
-    """One attribute of a stacked controller from its value in each case."""
-    v0 = values[0]
-    if all(_numeric(v) for v in values):
-        return v0 if all(v == v0 for v in values) else np.array(values, dtype=float)
-    if isinstance(v0, tuple) and all(isinstance(v, tuple) and len(v) == len(v0) for v in values) \
-            and all(_numeric(e) for v in values for e in v):
-        return tuple(_stack(name, [v[i] for v in values]) for i in range(len(v0)))
-    if all(_same(v, v0) for v in values):
-        return v0
-    if name == "surface":                  # not used by the law (it reads _c): kept per case
-        return tuple(values)
-    raise ControllerError(f"these controllers cannot run as one batch: they differ in {name!r} "
-                          f"({v0!r} vs others)")
+def batch_key(controller) -> tuple:
+    """What must be equal for controllers to run as one batch: the class and every setting
+    declared as structure (and whether an optional number is None), from
+    :func:`~flexarm_lib.settings.structure_key`."""
+    return (type(controller),) + structure_key(controller.settings)
 
 
-def _structure(value):
-    """What of an attribute fixes the structure of a batch (a number does not; None does)."""
-    if value is None or isinstance(value, (bool, int, np.integer, str)):
-        return value
-    if _numeric(value) or isinstance(value, (tuple, list, np.ndarray, SlidingSurface)):
-        return "number"
-    return id(value)
+def stacked(controllers, model: ArmModel):
+    """One controller running many cases at once, from one controller per case on ``model``.
+
+    Every number setting that differs between the cases (k, delta, boundary, the gradients ...)
+    becomes an array over the cases (:func:`~flexarm_lib.settings.stack_settings`), and the
+    class's own ``configure`` sets the law up from them; ``step`` then takes the state as rows
+    x[i] of arrays over the cases and returns an array of torques: the same code as the single
+    controller, on arrays (:func:`switching` and :func:`where` are the only operations that
+    need to know). Only for ``vectorised`` classes. The cases must share their class and
+    structure settings (:func:`batch_key`); else ControllerError naming what differs.
+    """
+    ctls = list(controllers)
+    if not ctls:
+        raise ControllerError("stacked needs at least one controller")
+    cls = type(ctls[0])
+    if any(type(c) is not cls for c in ctls):
+        raise ControllerError("stacked needs controllers of one class, got "
+                              f"{sorted({type(c).__name__ for c in ctls})}")
+    if not cls.vectorised:
+        raise ControllerError(f"{cls.__name__} is not vectorised: its cases run one object each")
+    settings = stack_settings([c.settings for c in ctls])
+    new = object.__new__(cls)
+    new.n_cases = len(ctls)
+    new.configure(model, settings)
+    new.reset()
+    return new
 
 
-def _take(value, n_old: int, n: int):
-    if isinstance(value, np.ndarray) and value.ndim >= 1 and value.shape[0] == n_old:
-        return value[:n]
-    if isinstance(value, (tuple, list)) and not isinstance(value, str):
-        return type(value)(_take(v, n_old, n) for v in value)
-    return value
+def restrict(controller, model: ArmModel, n: int) -> None:
+    """Keep the first n cases of a stacked controller (the batch drops finished cases): its
+    settings through :func:`~flexarm_lib.settings.take_settings` and ``configure``, its
+    ``memory`` and recorded values (``s``, ``d_est``, ``d_avg``, ``u``) cut to n."""
+    n_old = controller.n_cases
+    names = tuple(dict.fromkeys(tuple(controller.memory) + ("s", "d_est", "d_avg", "u")))
+    state = {m: take_value(getattr(controller, m), n_old, n) for m in names
+             if hasattr(controller, m)}
+    controller.n_cases = n
+    controller.configure(model, take_settings(controller.settings, n_old, n))
+    for m, v in state.items():
+        setattr(controller, m, v)
+
+
+def _surface_vector(c):
+    """The four gradients of a surface setting (one number or four; floats or arrays)."""
+    return c if isinstance(c, tuple) else (c, c, c, c)
+
+
+@dataclasses.dataclass(frozen=True)
+class SMCSettings(ControllerSettings):
+    """The settings of :class:`SMC`: the surface (4) and the law (6)."""
+
+    c: object = setting(defaults.C_GRADIENT, kind="number", type="surface",
+                        doc="gradients c_i of the surface (4): one number for all four, or four")
+    k: float = setting(defaults.SWITCHING_GAIN, kind="number", unit="N m", lo=0.0,
+                       doc="switching gain k of (6)")
+    boundary: float | None = setting(None, kind="number", positive=True, optional=True,
+                                     doc="boundary-layer width Phi of sat(s / Phi); None: sgn(s)")
+    delta: float = setting(defaults.DELTA, kind="number", unit="s", positive=True, hi=1.0,
+                           doc="sampling period delta of (13) (also the control period)")
 
 
 class SMC:
@@ -282,92 +395,79 @@ class SMC:
     ----------
     model : ArmModel
         The control model (3) the law is designed on (``control_model(params)``).
-    c : float or 4 floats, or SlidingSurface
-        Surface gradients.
-    k : float
-        Switching gain [N m], >= 0.
-    boundary : float or None
-        None for sgn; a width Phi > 0 for sat(s / Phi).
-    delta : float
-        Sampling period [s], > 0.
+    **settings
+        Keyword-only, declared in :attr:`Settings` (:class:`SMCSettings`): ``c`` (float or 4
+        floats, or a SlidingSurface; default 0.8931, Table 1), ``k`` [N m] >= 0 (default 0.45,
+        Table 1), ``boundary`` (None for sgn, the default; a width Phi > 0 for sat(s / Phi)),
+        ``delta`` [s] in (0, 1] (default 1 ms, Table 1).
     """
 
     name = "SMC"
-    #: the :class:`~flexarm_lib.scenarios.Scenario` fields ``from_scenario`` reads (a batch
-    #: refuses an axis or setting that no controller of it reads)
-    scenario_settings = ("c", "k", "boundary", "delta")
+    Settings = SMCSettings
+    vectorised = True
     #: the attributes that carry the controller's state from one sample to the next (what
     #: :func:`~flexarm_lib.loop.loop_matrix` perturbs to linearise a closed loop)
     memory = ("s", "u_eq", "u")
 
-    def __init__(self, model: ArmModel, c=0.8931, k: float = 0.45, boundary: float | None = None,
-                 delta: float = 1e-3):
+    def __init__(self, model: ArmModel, /, *positional, **settings):
+        if positional:
+            raise ControllerError(
+                f"{type(self).__name__}'s settings are keyword-only after the model, e.g. "
+                f"{type(self).__name__}(model, k=0.45, boundary=0.05); got {len(positional)} "
+                f"positional value(s) {positional!r}. Its settings: "
+                f"{', '.join(f.name for f in setting_fields(self.Settings))}")
         if not isinstance(model, ArmModel):
             raise ControllerError(f"model must be the control model, control_model(params) (an "
                                   f"ArmModel), got {model!r}")
-        self.model = model
-        self.surface = c if isinstance(c, SlidingSurface) else SlidingSurface(c)
-        self.k = _finite("k", k, nonnegative=True)
-        self.boundary = None if boundary is None else _finite("boundary", boundary, positive=True)
-        self.delta = finite_number("delta", delta, ControllerError, positive=True, hi=1.0, unit="s")
-        self.g = float(self.surface.input_gain(model))
-        self._c = self.surface.c
-        self._K = tuple(float(v) for v in self.surface.equivalent_control_gains(model))
+        values = settings_from(self.Settings, settings, type(self).__name__, declared_settings())
+        self.configure(model, values)
         self.reset()
 
-    @classmethod
-    def from_scenario(cls, model: ArmModel, scenario) -> "SMC":
-        """The controller of a :class:`~flexarm_lib.scenarios.Scenario` (its c, k, boundary,
-        delta) on the control model; subclasses add the settings they take."""
-        return cls(model, c=scenario.c, k=scenario.k, boundary=scenario.boundary,
-                   delta=scenario.delta)
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        cls.__signature__ = _signature(cls)
 
-    # ---- many cases at once: the batch runner's view of the same law ----------------------
+    def configure(self, model: ArmModel, settings) -> None:
+        """Set the law up from validated settings. On a stacked object (``n_cases`` set, see
+        :func:`stacked`) the numbers may be arrays over the cases: then the input gain g and
+        the gains K of u_eq are arrays too, and a surface shared by all cases is one vector."""
+        self.model = model
+        self.settings = settings
+        c = _surface_vector(settings.c)
+        self.k, self.boundary, self.delta = settings.k, settings.boundary, settings.delta
+        if all(np.ndim(v) == 0 for v in c):
+            self.surface = SlidingSurface(c)
+            self.g = float(self.surface.input_gain(model))              # checks g > 0
+        else:
+            self.surface = None                 # a stacked law: the cases' surfaces differ
+            self.g = (c[1] + c[3] * float(model.slope_at_hub[0])) / model.total_inertia
+        c1, _, c3, c4 = c
+        w, z = float(model.omega[0]), float(model.zeta[0])
+        K = (0.0, -c1 / self.g, c4 * w**2 / self.g, (-c3 + 2 * c4 * z * w) / self.g)
+        self._c, self._K = tuple(c), K
+        if getattr(self, "n_cases", None) is not None:
+            for name in ("_c", "_K"):            # shared by every case: one vector, c @ x
+                v = getattr(self, name)
+                if all(np.ndim(e) == 0 for e in v):
+                    setattr(self, name, np.array(v, dtype=float))
+        else:
+            self._K = tuple(float(v) for v in K)
+
     @classmethod
     def stacked(cls, controllers) -> "SMC":
-        """One controller running many cases at once, from one controller per case.
-
-        Every number that differs between the cases (k, delta, boundary, g, the gradients and
-        gains ...) becomes an array over the cases, and ``step`` then takes the state as rows
-        x[i] of arrays over the cases and returns an array of torques: the same code as the
-        single controller, on arrays (:func:`switching` and :func:`where` are the only
-        operations that need to know). The cases must share their structure
-        (:meth:`batch_key`); else ControllerError.
-        """
+        """:func:`stacked` on the controllers' shared control model."""
         ctls = list(controllers)
         if not ctls:
             raise ControllerError("stacked needs at least one controller")
-        first = ctls[0]
-        if any(type(c) is not type(first) for c in ctls):
-            raise ControllerError("stacked needs controllers of one class, got "
-                                  f"{sorted({type(c).__name__ for c in ctls})}")
-        new = object.__new__(type(first))
-        common = set()
-        for name in vars(first):
-            value = _stack(name, [vars(c)[name] for c in ctls])
-            if isinstance(value, tuple) and value and all(_numeric(v) for v in value):
-                value = np.array(value)          # the same numbers in every case: one vector
-                common.add(name)
-            new.__dict__[name] = value
-        new._common = frozenset(common)
-        new.n_cases = len(ctls)
-        new.reset()
-        return new
+        key = value_key(getattr(ctls[0], "model", None))
+        if any(value_key(getattr(c, "model", None)) != key for c in ctls[1:]):
+            raise ControllerError("stacked needs controllers on one control model (equal by "
+                                  "value); these differ in 'model'")
+        return stacked(ctls, ctls[0].model)
 
     def batch_key(self) -> tuple:
-        """What must be equal for controllers to run as one batch: the class and every setting
-        that is not a number (a Taylor order, sgn or a layer, a jump guard or none)."""
-        return (type(self),) + tuple((name, _structure(v)) for name, v in sorted(vars(self).items())
-                                     if name not in ("n_cases", "_common"))
-
-    def restrict(self, n: int) -> None:
-        """Keep the first n cases of a stacked controller (the batch runner drops the cases that
-        have finished)."""
-        n_old = self.n_cases
-        for name, v in list(vars(self).items()):
-            if name not in self._common:
-                self.__dict__[name] = _take(v, n_old, n)
-        self.n_cases = n
+        """:func:`batch_key` of this controller."""
+        return batch_key(self)
 
     def reset(self) -> None:
         """Forget the past: the next step is the first sample."""
@@ -413,6 +513,17 @@ class SMC:
         return f"{self.name}: k = {self.k:g} N m, {sw}, delta = {self.delta * 1e3:g} ms"
 
 
+def _signature(cls) -> inspect.Signature:
+    """``cls(model, /, *, <declared settings with their defaults>)``, for help() and editors."""
+    params = [inspect.Parameter("model", inspect.Parameter.POSITIONAL_ONLY)]
+    params += [inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, default=f.default)
+               for f in dataclasses.fields(cls.Settings)]
+    return inspect.Signature(params)
+
+
+SMC.__signature__ = _signature(SMC)
+
+
 def extrapolation_weights(order: int, derivatives: str = "polynomial") -> np.ndarray:
     """Weights w_j with d_estimated = sum_j w_j d_average(T - j delta), j = 0..order: (14).
 
@@ -437,6 +548,22 @@ def extrapolation_weights(order: int, derivatives: str = "polynomial") -> np.nda
         for j in range(i + 1):
             w[j] += coef * (-1) ** j * comb(i, j)
     return w
+
+
+@dataclasses.dataclass(frozen=True)
+class SMCDESettings(SMCSettings):
+    """The settings of :class:`SMCDE`: those of SMC and the estimator's (14)."""
+
+    taylor_order: int = setting(defaults.TAYLOR_ORDER, kind="structure", type="int", lo=0, hi=3,
+                                doc="n in (14), the Taylor order of the extrapolation")
+    derivatives: str = setting("polynomial", kind="structure", type="str",
+                               choices=("polynomial", "backward"),
+                               doc="how the derivatives in (14) are formed "
+                                   "(extrapolation_weights)")
+    jump_threshold: float | None = setting(None, kind="number", unit="N m", positive=True,
+                                           optional=True,
+                                           doc="jump guard (notebook 06): order 0 after a jump "
+                                               "of the averages larger than this; None: none")
 
 
 class SMCDE(SMC):
@@ -469,7 +596,8 @@ class SMCDE(SMC):
     Parameters
     ----------
     model, c, k, boundary, delta
-        As for :class:`SMC`.
+        As for :class:`SMC` (keyword-only after the model, declared in
+        :class:`SMCDESettings`).
     taylor_order : int
         n in (14): 0, 1, 2 or 3.
     derivatives : {"polynomial", "backward"}
@@ -492,19 +620,16 @@ class SMCDE(SMC):
     """
 
     name = "SMCDE"
-    scenario_settings = SMC.scenario_settings + ("taylor_order", "derivatives", "jump_threshold")
+    Settings = SMCDESettings
     memory = SMC.memory + ("history",)
 
-    def __init__(self, model: ArmModel, c=0.8931, k: float = 0.45, delta: float = 1e-3,
-                 taylor_order: int = 1, boundary: float | None = None,
-                 derivatives: str = "polynomial", jump_threshold: float | None = None):
-        self.jump_threshold = None if jump_threshold is None else \
-            _finite("jump_threshold", jump_threshold, positive=True)
-        self.taylor_order = integer("taylor_order", taylor_order, 0, 3, ControllerError)
-        self.derivatives = derivatives
-        self._weights = [tuple(float(w) for w in extrapolation_weights(n, derivatives))
+    def configure(self, model: ArmModel, settings) -> None:
+        super().configure(model, settings)
+        self.taylor_order = settings.taylor_order
+        self.derivatives = settings.derivatives
+        self.jump_threshold = settings.jump_threshold
+        self._weights = [tuple(float(w) for w in extrapolation_weights(n, self.derivatives))
                          for n in range(self.taylor_order + 1)]
-        super().__init__(model, c=c, k=k, boundary=boundary, delta=delta)
 
     def reset(self) -> None:
         super().reset()
@@ -529,12 +654,6 @@ class SMCDE(SMC):
             d_est = where(jump, hist[0], d_est)
         self.d_est = d_est
         self.d_avg = d_avg
-
-    @classmethod
-    def from_scenario(cls, model: ArmModel, scenario) -> "SMCDE":
-        return cls(model, c=scenario.c, k=scenario.k, boundary=scenario.boundary,
-                   delta=scenario.delta, taylor_order=scenario.taylor_order,
-                   derivatives=scenario.derivatives, jump_threshold=scenario.jump_threshold)
 
     def describe(self) -> str:
         guard = "" if self.jump_threshold is None else f", jump guard {self.jump_threshold:g} N m"
@@ -561,9 +680,12 @@ class SMCPE(SMC):
     name = "SMCPE"
     memory = SMC.memory + ("_x_prev",)
 
+    def configure(self, model: ArmModel, settings) -> None:
+        super().configure(model, settings)
+        self._w1, self._z1 = float(model.omega[0]), float(model.zeta[0])
+
     def reset(self) -> None:
         super().reset()
-        self._w1, self._z1 = float(self.model.omega[0]), float(self.model.zeta[0])
         self._x_prev = None
 
     def step(self, x) -> float:
@@ -572,7 +694,7 @@ class SMCPE(SMC):
         return u
 
     def _estimate(self, x, s: float, u_eq: float) -> None:
-        _, c2, _, c4 = self.surface.c
+        _, c2, _, c4 = _surface_vector(self.settings.c)
         w, z = self._w1, self._z1
         a1 = (x[1] - self._x_prev[1]) / self.delta
         a3 = (x[3] - self._x_prev[3]) / self.delta
@@ -580,7 +702,7 @@ class SMCPE(SMC):
         self.d_est = self.d_avg = g_d / self.g - self.u
 
 
-def design_surface(model: ArmModel, poles, c2: float = 0.8931) -> SlidingSurface:
+def design_surface(model: ArmModel, poles, c2: float = defaults.C_GRADIENT) -> SlidingSurface:
     """The surface whose sliding dynamics have the requested poles.
 
     The sliding poles are the zeros of c (sI - A)^-1 B. For the control model (3), with
@@ -652,7 +774,7 @@ def design_surface(model: ArmModel, poles, c2: float = 0.8931) -> SlidingSurface
 
 
 def damped_surface(model: ArmModel, zeta: float = 0.7, rigid_pole: float = -2.0,
-                   c2: float = 0.8931) -> SlidingSurface:
+                   c2: float = defaults.C_GRADIENT) -> SlidingSurface:
     """The designed surface of notebook 06: the paper's sliding pair kept at its natural
     frequency (the largest |pole| of the paper's gradients 0.8931 on ``model``) but given the
     damping ratio ``zeta``, and the rigid pole at ``rigid_pole`` [1/s], by :func:`design_surface`."""
@@ -660,7 +782,7 @@ def damped_surface(model: ArmModel, zeta: float = 0.7, rigid_pole: float = -2.0,
     if not zeta < 1:
         raise ControllerError(f"zeta must lie in (0, 1) for a complex pair, got {zeta!r}")
     rigid_pole = _finite("rigid_pole", rigid_pole)
-    wn = float(np.abs(SlidingSurface(0.8931).sliding_poles(model)).max())
+    wn = float(np.abs(SlidingSurface(defaults.C_GRADIENT).sliding_poles(model)).max())
     pair = complex(-zeta * wn, wn * math.sqrt(1 - zeta**2))
     return design_surface(model, [rigid_pole, pair, pair.conjugate()], c2=c2)
 

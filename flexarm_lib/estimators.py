@@ -27,18 +27,40 @@ law of notebook 05 (:func:`~flexarm_lib.errorlaw.estimation_error_law`) holds fo
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 
+from . import defaults
 from ._checks import finite_number
-from .controllers import CONTROLLERS, SMC, ControllerError, extrapolation_weights, register_controller
+from .controllers import CONTROLLERS, SMC, ControllerError, SMCSettings, extrapolation_weights, register_controller
+from .settings import setting
 
-__all__ = ["DEFAULT_BANDWIDTH", "DOB", "ESO", "UDE", "ESTIMATORS", "prediction_filter"]
+__all__ = ["DEFAULT_BANDWIDTH", "EstimatorSettings", "UDESettings", "DOB", "ESO", "UDE",
+           "ESTIMATORS", "prediction_filter"]
 
-#: default knob [rad/s] of the three successors: about 48 Hz, five times the 10 Hz disturbance
-#: of Fig. 6 (the usual rule for an observer: a few times the bandwidth of what it must follow)
-DEFAULT_BANDWIDTH = 300.0
+#: default knob [rad/s] of the three successors (:data:`flexarm_lib.defaults.ESTIMATOR_BANDWIDTH`)
+DEFAULT_BANDWIDTH = defaults.ESTIMATOR_BANDWIDTH
+
+
+@dataclasses.dataclass(frozen=True)
+class EstimatorSettings(SMCSettings):
+    """The settings of :class:`DOB` and :class:`ESO`: those of SMC and the one knob."""
+
+    bandwidth: float = setting(DEFAULT_BANDWIDTH, kind="number", unit="rad/s", positive=True,
+                               scenario="estimator_bandwidth",
+                               doc="the estimator's bandwidth (omega_q, omega_o, omega_f)")
+
+
+@dataclasses.dataclass(frozen=True)
+class UDESettings(EstimatorSettings):
+    """The settings of :class:`UDE`; its integration rule needs bandwidth delta < 1."""
+
+    def check(self) -> None:
+        if not self.bandwidth * self.delta < 1:
+            raise ControllerError(f"'bandwidth' must lie in (0, 1/delta) = (0, {1 / self.delta:g}) "
+                                  f"rad/s for the UDE's integration rule, got {self.bandwidth:g}")
 
 
 def _exp(v):
@@ -55,24 +77,16 @@ class _FilteredEstimator(SMC):
     """
 
     memory = SMC.memory + ("d_est",)
-    scenario_settings = SMC.scenario_settings + ("estimator_bandwidth",)
+    Settings = EstimatorSettings
 
-    def __init__(self, model, c=0.8931, k: float = 0.45, boundary: float | None = None,
-                 delta: float = 1e-3, bandwidth: float = DEFAULT_BANDWIDTH):
-        self.bandwidth = finite_number("bandwidth", bandwidth, ControllerError, positive=True,
-                                       unit="rad/s")
-        super().__init__(model, c=c, k=k, boundary=boundary, delta=delta)
+    def configure(self, model, settings) -> None:
+        super().configure(model, settings)
+        self.bandwidth = settings.bandwidth
 
     @staticmethod
     def pole(bandwidth, delta):
         """exp(-bandwidth delta): the continuous pole -bandwidth, sampled (floats or arrays)."""
         return _exp(-bandwidth * delta)
-
-    @classmethod
-    def from_scenario(cls, model, scenario):
-        bw = scenario.estimator_bandwidth
-        return cls(model, c=scenario.c, k=scenario.k, boundary=scenario.boundary,
-                   delta=scenario.delta, bandwidth=DEFAULT_BANDWIDTH if bw is None else bw)
 
     def describe(self) -> str:
         return super().describe() + f", {self.knob_symbol} = {self.bandwidth:g} rad/s"
@@ -179,12 +193,7 @@ class UDE(DOB):
     name = "UDE"
     knob_symbol = "omega_f"
 
-    def __init__(self, model, c=0.8931, k: float = 0.45, boundary: float | None = None,
-                 delta: float = 1e-3, bandwidth: float = DEFAULT_BANDWIDTH):
-        super().__init__(model, c=c, k=k, boundary=boundary, delta=delta, bandwidth=bandwidth)
-        if not self.bandwidth * self.delta < 1:
-            raise ControllerError(f"bandwidth must lie in (0, 1/delta) = (0, {1 / self.delta:g}) rad/s "
-                                  f"for the UDE's integration rule, got {self.bandwidth:g}")
+    Settings = UDESettings
 
     @staticmethod
     def pole(bandwidth, delta):

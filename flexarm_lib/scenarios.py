@@ -10,15 +10,16 @@ import numpy as np
 
 from . import estimators as _estimators  # noqa: F401  (registers DOB, ESO, UDE)
 from ._checks import finite_number, integer
-from .controllers import CONTROLLERS, SlidingSurface
+from .controllers import CONTROLLERS, build_controller, declared_settings
 from .disturbances import Disturbance, disturbance_from_spec
-from .exceptions import FlexarmError, UnknownNameError, UnknownSettingError
+from .exceptions import FlexarmError, MissingAttributeError, UnknownNameError, UnknownSettingError
 from .models import arm_model, control_model
 from .parameters import DATA_DIR, load_parameters
+from .settings import IgnoredSettingError, setting_fields, setting_names, settings_from
 from .simulator import simulate
 
-__all__ = ["SCENARIO_FILE", "Scenario", "ScenarioError", "UnknownScenarioError",
-           "UnknownScenarioSettingError", "scenario_names", "get_scenario",
+__all__ = ["SCENARIO_FILE", "GENERAL_FIELDS", "Scenario", "ScenarioError", "UnknownScenarioError",
+           "UnknownScenarioSettingError", "MissingScenarioAttributeError", "scenario_names", "get_scenario",
            "run_scenario", "operating_points", "disturbance_from_spec"]
 
 SCENARIO_FILE = DATA_DIR / "scenarios.json"
@@ -62,7 +63,12 @@ class UnknownScenarioError(ScenarioError, UnknownNameError):
 
 
 class UnknownScenarioSettingError(ScenarioError, UnknownSettingError):
-    """A scenario setting that does not exist (also a ``TypeError``)."""
+    """A scenario setting that does not exist, or that the chosen controller does not declare
+    (also a ``TypeError``)."""
+
+
+class MissingScenarioAttributeError(ScenarioError, MissingAttributeError):
+    """A field or setting a scenario does not have (also an ``AttributeError``)."""
 
 
 def _models(parameters: str, plant_modes: int):
@@ -77,10 +83,55 @@ def _models_of(params, plant_modes: int):
     return arm_model(params, plant_modes), control_model(params)
 
 
+#: the fields of a scenario that are not a controller's settings
+GENERAL_FIELDS = ("controller", "disturbance", "parameters", "plant_modes", "x0_q0", "t_final",
+                  "window", "torque_limit")
+
+
+def _controller_class(name):
+    if not isinstance(name, str) or name not in CONTROLLERS:
+        raise ScenarioError(f"controller must be one of {', '.join(map(repr, CONTROLLERS))}, "
+                            f"got {name!r}")
+    return CONTROLLERS[name]
+
+
+def _settings(cls, values: dict):
+    """``cls.Settings`` from scenario names or field names; ScenarioError on a bad value,
+    UnknownScenarioSettingError naming a setting the controller does not declare."""
+    try:
+        return settings_from(cls.Settings, values, cls.name, declared_settings())
+    except IgnoredSettingError as exc:
+        names = setting_names(cls.Settings)
+        anywhere = set().union(*declared_settings().values())
+        unknown = sorted(k for k in values if k not in names and k not in names.values()
+                         and k not in anywhere)
+        if unknown:
+            raise UnknownScenarioSettingError(
+                f"unknown scenario setting(s) {unknown}; the settings are "
+                f"{', '.join(GENERAL_FIELDS)} and those of {cls.name}: "
+                f"{', '.join(names)}") from None
+        raise UnknownScenarioSettingError(
+            f"{exc}; the general settings are {', '.join(GENERAL_FIELDS)}") from None
+    except FlexarmError as exc:
+        raise ScenarioError(str(exc)) from None
+
+
+def _file_settings(cls) -> dict:
+    """The defaults of ``data/scenarios.json`` that ``cls`` declares (by scenario name)."""
+    names = setting_names(cls.Settings)
+    return {k: v["value"] for k, v in _raw()["defaults"].items() if k in names}
+
+
 @dataclasses.dataclass(frozen=True)
 class Scenario:
-    """Every setting of one experiment. Override any field with ``dataclasses.replace`` or the
-    keyword arguments of :func:`run_scenario`."""
+    """One experiment: its general fields and the chosen controller's declared settings.
+
+    ``settings`` is an instance of ``CONTROLLERS[controller].Settings`` (validated there, once);
+    its fields read as attributes of the scenario (``sc.k``, ``sc.delta``, ``sc.taylor_order``
+    for an SMCDE; ``sc.estimator_bandwidth`` for DOB, ESO, UDE). Change fields with
+    :meth:`replace` or the keyword arguments of :func:`run_scenario`: a setting the chosen
+    controller does not declare is refused, naming it.
+    """
 
     name: str
     title: str
@@ -90,43 +141,17 @@ class Scenario:
     plant_modes: int
     x0_q0: float
     t_final: float
-    boundary: float | None
-    k: float
-    c: float | tuple
-    delta: float
-    taylor_order: int
     window: tuple
-    derivatives: str = "polynomial"
-    jump_threshold: float | None = None
     torque_limit: float | None = None
-    estimator_bandwidth: float | None = None
+    settings: object = None
 
     def __post_init__(self):
         num = lambda name, **kw: object.__setattr__(
             self, name, finite_number(name, getattr(self, name), ScenarioError, **kw))
         num("x0_q0", lo=-math.pi, hi=math.pi, unit="rad")
         num("t_final", positive=True, unit="s")
-        num("k", nonnegative=True, unit="N m")
-        num("delta", positive=True, unit="s")
-        if self.delta > self.t_final:
-            raise ScenarioError(f"delta must be <= t_final = {self.t_final:g} s (the run must hold a "
-                                f"whole period), got {self.delta:g} s")
-        if self.boundary is not None:
-            num("boundary", positive=True)
-        if self.jump_threshold is not None:
-            num("jump_threshold", positive=True, unit="N m")
         if self.torque_limit is not None:
             num("torque_limit", positive=True, unit="N m")
-        if self.estimator_bandwidth is not None:
-            num("estimator_bandwidth", positive=True, unit="rad/s")
-        if not isinstance(self.c, SlidingSurface):
-            try:
-                surface = SlidingSurface(self.c)
-            except FlexarmError as exc:
-                raise ScenarioError(str(exc)) from None
-            object.__setattr__(self, "c", surface.c[0] if np.ndim(self.c) == 0 else surface.c)
-        object.__setattr__(self, "taylor_order", integer("taylor_order", self.taylor_order, 0, 3,
-                                                         ScenarioError))
         object.__setattr__(self, "plant_modes", integer("plant_modes", self.plant_modes, 1, 50,
                                                         ScenarioError))
         try:
@@ -136,43 +161,86 @@ class Scenario:
         if not 0 <= t0 < t1:
             raise ScenarioError(f"window must satisfy 0 <= t0 < t1, got {self.window!r}")
         object.__setattr__(self, "window", (t0, t1))
-        if self.controller not in CONTROLLERS:
-            raise ScenarioError(f"controller must be one of {', '.join(map(repr, CONTROLLERS))}, "
-                                f"got {self.controller!r}")
-        if self.derivatives not in ("polynomial", "backward"):
-            raise ScenarioError(f"derivatives must be 'polynomial' or 'backward', got {self.derivatives!r}")
+        cls = _controller_class(self.controller)
+        if self.settings is None or isinstance(self.settings, dict):
+            object.__setattr__(self, "settings", _settings(cls, self.settings or {}))
+        elif type(self.settings) is not cls.Settings:
+            raise ScenarioError(f"settings must be a {cls.Settings.__name__} (the settings of "
+                                f"{cls.name}), got {type(self.settings).__name__}")
+        if self.settings.delta > self.t_final:
+            raise ScenarioError(f"delta must be <= t_final = {self.t_final:g} s (the run must hold a "
+                                f"whole period), got {self.settings.delta:g} s")
+
+    def __getattr__(self, name: str):
+        settings = self.__dict__.get("settings")
+        if settings is not None and not name.startswith("__"):
+            fields = setting_names(type(settings))
+            if name in fields:
+                return getattr(settings, fields[name])
+        raise MissingScenarioAttributeError(
+            f"a {self.__dict__.get('controller', '')} scenario has no field or setting {name!r}")
+
+    @property
+    def setting_values(self) -> dict:
+        """The controller's settings by their scenario names (``estimator_bandwidth``)."""
+        return {n: getattr(self.settings, f) for n, f in setting_names(type(self.settings)).items()}
+
+    @property
+    def model_key(self) -> tuple:
+        """What fixes the plant and the control model: (parameters, plant_modes); runs with
+        equal keys share the same models."""
+        return (self.parameters, self.plant_modes)
+
+    def replace(self, **changes) -> "Scenario":
+        """A copy with general fields and controller settings changed. A new ``controller``
+        keeps the settings it declares, and takes the scenarios file's defaults (then its
+        class's) for the others; a setting it does not declare is refused, naming it."""
+        general = {k: v for k, v in changes.items() if k in GENERAL_FIELDS}
+        rest = {k: v for k, v in changes.items() if k not in GENERAL_FIELDS}
+        for key in ("name", "title"):
+            if key in rest:
+                general[key] = rest.pop(key)
+        if "disturbance" in general and not isinstance(general["disturbance"], Disturbance):
+            general["disturbance"] = disturbance_from_spec(general["disturbance"])
+        cls = _controller_class(general.get("controller", self.controller))
+        if cls is CONTROLLERS.get(self.controller) and not rest and "controller" not in general:
+            return dataclasses.replace(self, **general)
+        old = {f.name: getattr(self.settings, f.name) for f in setting_fields(self.settings)}
+        if cls.name == self.controller:
+            values = old
+        else:
+            fields = {f.name for f in setting_fields(cls.Settings)}
+            values = {**_file_settings(cls), **{k: v for k, v in old.items() if k in fields}}
+        settings = _settings(cls, {**values, **rest})
+        return dataclasses.replace(self, **general, settings=settings)
 
     def build(self):
         """(plant, controller, x0, disturbance) ready for :func:`~flexarm_lib.simulator.simulate`."""
         plant, cm = _models(self.parameters, self.plant_modes)
-        ctl = CONTROLLERS[self.controller].from_scenario(cm, self)
+        ctl = build_controller(CONTROLLERS[self.controller], cm, self.settings)
         x0 = np.zeros(plant.n_states)
         x0[0] = self.x0_q0
         return plant, ctl, x0, self.disturbance
 
 
 def get_scenario(name: str, **overrides) -> Scenario:
-    """The named scenario ("fig3" ... "fig6") with optional field overrides."""
+    """The named scenario ("fig3" ... "fig6") with optional overrides of its general fields
+    and of the chosen controller's settings (a setting it does not declare is refused)."""
     raw = _raw()
-    if name not in raw["scenarios"]:
+    if not isinstance(name, str) or name not in raw["scenarios"]:
         raise UnknownScenarioError(f"unknown scenario {name!r}; available: {', '.join(raw['scenarios'])}")
     spec = raw["scenarios"][name]
     try:
-        d = {k: v["value"] for k, v in raw["defaults"].items()}
+        d = {k: v["value"] for k, v in raw["defaults"].items() if k in GENERAL_FIELDS}
         d["window"] = tuple(d["window"])
+        cls = _controller_class(spec["controller"])
         sc = Scenario(name=name, title=spec["title"], controller=spec["controller"],
-                      disturbance=disturbance_from_spec(spec["disturbance"]), **d)
+                      disturbance=disturbance_from_spec(spec["disturbance"]),
+                      settings=_file_settings(cls), **d)
     except (KeyError, TypeError) as exc:       # a damaged file, not the caller's input
         raise ScenarioError(f"the scenarios file {SCENARIO_FILE}: scenario {name!r} or its "
                             f"defaults are incomplete ({type(exc).__name__}: {exc})") from None
-    if "disturbance" in overrides and not isinstance(overrides["disturbance"], Disturbance):
-        overrides["disturbance"] = disturbance_from_spec(overrides["disturbance"])
-    unknown = set(overrides) - {f.name for f in dataclasses.fields(Scenario)}
-    if unknown:
-        raise UnknownScenarioSettingError(
-            f"unknown scenario setting(s) {sorted(unknown)}; the settings are "
-            f"{', '.join(f.name for f in dataclasses.fields(Scenario) if f.name not in ('name', 'title'))}")
-    return dataclasses.replace(sc, **overrides)
+    return sc.replace(**overrides)
 
 
 def run_scenario(name: str, substeps: int = 10, **overrides):

@@ -29,7 +29,7 @@ import scipy.linalg
 import scipy.signal
 
 from ._checks import check_memory, finite_number, integer, real_array
-from .controllers import CONTROLLER_MEMBERS, DigitalController
+from .controllers import CONTROLLER_MEMBERS, SampledController
 from .disturbances import Disturbance, as_disturbance, evaluate_function
 from .exceptions import FlexarmError
 from .models import ArmModel
@@ -206,7 +206,7 @@ class SimulationResult:
 def _check_inputs(plant, controller, t_final, x0, substeps):
     if not isinstance(plant, ArmModel):
         raise SimulationError("plant must be an ArmModel (arm_model(...) or control_model(...))")
-    if not isinstance(controller, DigitalController):
+    if not isinstance(controller, SampledController):
         missing = [m for m in CONTROLLER_MEMBERS if not hasattr(controller, m)]
         raise SimulationError(f"controller must be a digital controller such as SMC(model) or "
                               f"SMCDE(model) (a DigitalController); {controller!r} lacks "
@@ -250,9 +250,10 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
     ----------
     plant : ArmModel
         Any model of :mod:`flexarm_lib.models` (one or n flexible modes).
-    controller : DigitalController
+    controller : SampledController
         SMC, SMCDE, SMCPE or any object with what
-        :class:`~flexarm_lib.controllers.DigitalController` names (``delta``, ``surface``, ``s``,
+        :class:`~flexarm_lib.controllers.SampledController` (the run part of
+        :class:`~flexarm_lib.controllers.DigitalController`) names (``delta``, ``surface``, ``s``,
         ``d_est``, ``d_avg``, ``reset``, ``step``, ``applied``, ``describe``); anything else is
         refused with the list of what it lacks. Its ``delta`` [s] is the sampling period.
     t_final : float

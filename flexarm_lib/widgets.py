@@ -18,14 +18,15 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ._checks import choice, finite_number, instance, integer
-from .controllers import CONTROLLERS, SMCDE
-from .estimators import DEFAULT_BANDWIDTH, ESTIMATORS
+from .controllers import CONTROLLERS
+from .estimators import DEFAULT_BANDWIDTH
 from .exceptions import FlexarmError, UnknownSettingError
 from .metrics import validity_warnings
 from .modes import hub_beam_modes
 from .parameters import ArmParameters
 from .plots import plot_run, style
 from .scenarios import operating_points
+from .settings import setting_names
 
 __all__ = ["EstimatorExplorer", "NOT_RUNNING", "ExplorerWidget", "Explorer", "hub_inertia_view",
            "HubInertiaExplorer", "EXPLORER_DEFAULTS", "EXPLORER_T_FINAL",
@@ -353,10 +354,16 @@ def explorer_run(delta_ms: float = 1.0, frequency_hz: float = 4.15, amplitude: f
     delta = delta_ms * 1e-3
     n = int(EXPLORER_T_FINAL / delta)
     substeps = int(max(1, min(10, 8000 // n)))
+    # the sliders a controller declares a setting for (the others do not apply to it)
+    offered = {"delta": delta, "taylor_order": int(taylor_order),
+               "boundary": None if boundary == 0 else float(boundary),
+               "estimator_bandwidth": estimator_bandwidth}
+    declared = setting_names(CONTROLLERS[controller].Settings)
+    settings = {k: v for k, v in offered.items()
+                if k in declared and not (k == "estimator_bandwidth" and v is None)}
     result = run_scenario(
-        "fig5", substeps=substeps, controller=controller, delta=delta,
-        taylor_order=int(taylor_order), boundary=None if boundary == 0 else float(boundary),
-        x0_q0=0.0, t_final=EXPLORER_T_FINAL, window=EXPLORER_WINDOW, estimator_bandwidth=estimator_bandwidth,
+        "fig5", substeps=substeps, controller=controller, x0_q0=0.0, t_final=EXPLORER_T_FINAL,
+        window=EXPLORER_WINDOW, **settings,
         disturbance={"kind": "sine", "amplitude": float(amplitude), "frequency_hz": float(frequency_hz)})
     return result, result.metrics(window=EXPLORER_WINDOW)
 
@@ -390,9 +397,9 @@ def explorer_title(values: dict) -> str:
     """The figure title, with the values as the sliders show them (3 significant digits)."""
     law = "sgn" if values["boundary"] == 0 else f"sat(s/{values['boundary']:.3g})"
     cls = CONTROLLERS.get(values["controller"])
-    est = f", Taylor order {int(values['taylor_order'])}" if cls is not None and \
-        issubclass(cls, SMCDE) else ""
-    if cls is not None and cls.__name__ in ESTIMATORS and not issubclass(cls, SMCDE):
+    declared = setting_names(cls.Settings) if cls is not None else {}
+    est = f", Taylor order {int(values['taylor_order'])}" if "taylor_order" in declared else ""
+    if "estimator_bandwidth" in declared:
         est = f", ω_b = {values.get('estimator_bandwidth') or DEFAULT_BANDWIDTH:.3g} rad/s"
     from .scenarios import get_scenario
     k = get_scenario("fig5").k

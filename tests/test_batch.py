@@ -88,6 +88,10 @@ def test_mixed_axes_equal_single_runs():
         idx = tuple(int(rng.integers(n)) for n in res.shape)
         point = {name: vals[i] for (name, vals), i in zip(res.axes.items(), idx)}
         t_start = point.pop("t_start")
+        # the single run of the case's controller, told only the settings it declares (SMC
+        # and SMCPE repeat along taylor_order and jump_threshold, which they do not read)
+        declared = fl.settings.setting_names(fl.CONTROLLERS[point["controller"]].Settings)
+        point = {k: v for k, v in point.items() if k == "controller" or k in declared}
         expected = single_metrics(disturbance={**step, "t_start": float(t_start)}, **point)
         assert_case_equal(res, idx, expected)
 
@@ -173,11 +177,47 @@ def test_a_law_that_cannot_run_on_arrays_is_refused_not_run_as_another():
     try:
         r = fl.run_scenario("fig5", controller="BRANCHY", t_final=0.2)
         assert np.all(np.abs(r.d_est_k[1:]) == 0.1)
-        with pytest.raises(fl.SweepError, match="BRANCHY|Branchy"):
+        with pytest.raises(fl.SweepError, match="Branchy.*vectorised = False"):
             fl.run_batch("fig5", {"delta": [1e-3, 2e-3]}, controller="BRANCHY", t_final=0.2,
                          window=(0.1, 0.2))
     finally:
         fl.CONTROLLERS.pop("BRANCHY")
+
+
+class BranchyAlone(Branchy):
+    """The same law, declared not vectorised: the batch steps each case alone."""
+
+    name = "BRANCHY1"
+    vectorised = False
+
+
+def test_a_law_declared_not_vectorised_runs_case_by_case_and_equals_single_runs():
+    fl.register_controller(BranchyAlone)
+    try:
+        res = fl.run_batch("fig5", {"delta": [1e-3, 2e-3], "k": [0.3, 0.45]},
+                           controller="BRANCHY1", t_final=T_FINAL, window=WINDOW)
+        for i, d in enumerate(res.delta):
+            for j, k in enumerate(res.k):
+                assert_case_equal(res, (i, j), single_metrics(controller="BRANCHY1",
+                                                              delta=float(d), k=float(k)))
+    finally:
+        fl.CONTROLLERS.pop("BRANCHY1")
+
+
+def test_a_bug_in_a_vectorised_law_is_its_own_error_not_a_refusal():
+    class Buggy(fl.SMC):
+        name = "BUGGY"
+
+        def _estimate(self, x, s, u_eq):
+            raise ValueError("a real bug in the law")
+
+    fl.register_controller(Buggy)
+    try:
+        with pytest.raises(ValueError, match="a real bug in the law"):
+            fl.run_batch("fig5", {"delta": [1e-3, 2e-3]}, controller="BUGGY", t_final=0.2,
+                         window=(0.1, 0.2))
+    finally:
+        fl.CONTROLLERS.pop("BUGGY")
 
 
 def test_stacked_controllers_must_share_their_structure():
@@ -186,44 +226,21 @@ def test_stacked_controllers_must_share_their_structure():
         fl.SMC.stacked([fl.SMC(cm), fl.SMCDE(cm)])
     with pytest.raises(fl.ControllerError, match="taylor_order"):
         fl.SMCDE.stacked([fl.SMCDE(cm, taylor_order=1), fl.SMCDE(cm, taylor_order=2)])
+    with pytest.raises(fl.ControllerError, match="boundary"):       # sgn against a layer
+        fl.SMCDE.stacked([fl.SMCDE(cm, boundary=None), fl.SMCDE(cm, boundary=0.05)])
 
 
-class Zero:
-    """A DigitalController written from the protocol alone (no SMC base): zero torque."""
-
-    name = "ZERO"
-
-    def __init__(self, model, delta=1e-3):
-        self.delta, self.surface = delta, fl.SlidingSurface(0.8931)
-        self.reset()
-
-    @classmethod
-    def from_scenario(cls, model, scenario):
-        return cls(model, scenario.delta)
-
-    def reset(self):
-        self.s = self.d_est = 0.0
-        self.d_avg = math.nan
-
-    def step(self, x):
-        return 0.0
-
-    def applied(self, u):
-        pass
-
-    def describe(self):
-        return "ZERO"
-
-
-def test_a_protocol_only_controller_runs_alone_and_is_refused_by_the_batch():
-    fl.register_controller(Zero)
-    try:
-        r = fl.run_scenario("fig5", controller="ZERO", t_final=0.2)
-        assert np.all(r.u_k == 0.0)
-        with pytest.raises(fl.SweepError, match="Zero cannot run in a batch"):
-            fl.run_batch("fig5", {"delta": [1e-3]}, controller="ZERO", t_final=0.2, window=(0.1, 0.2))
-    finally:
-        fl.CONTROLLERS.pop("ZERO")
+def test_models_equal_by_value_stack_and_batch_keys_ignore_identity():
+    """Issue 22: two SMCDEs on equal but separate control models could not be stacked."""
+    p = fl.load_parameters("table1_calibrated")
+    a, b = fl.control_model(p), fl.control_model(p)
+    assert a is not b
+    ctl = fl.SMCDE.stacked([fl.SMCDE(a, k=0.3), fl.SMCDE(b, k=0.45)])
+    assert ctl.k.tolist() == [0.3, 0.45]
+    assert fl.SMCDE(a).batch_key() == fl.SMCDE(b).batch_key()
+    assert fl.settings.value_key(a) == fl.settings.value_key(b)
+    other = fl.control_model(fl.load_parameters("table1"))
+    assert fl.settings.value_key(a) != fl.settings.value_key(other)
 
 
 def test_a_scenario_object_with_a_disturbance_spec():

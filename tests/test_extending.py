@@ -69,3 +69,24 @@ def test_cli_run_refuses_unknown_names(capsys):
     assert main(["run", "fig5", "--import", "no_such_module_here"]) == 2
     assert main(["run", "fig5", "--disturbance", '{"kind": "wobble"}']) == 2
     assert "wobble" in capsys.readouterr().err
+
+
+def test_the_recipe_setting_tau_is_declared_validated_and_a_batch_axis(recipe):
+    """Issue 22: SMCLP's tau was a class attribute, with no way in and no batch axis."""
+    namespace = {}
+    exec(recipe[0], namespace)
+    cls = fl.CONTROLLERS["SMCLP"]
+    tau = [f for f in fl.settings.setting_fields(cls.Settings) if f.name == "tau"][0]
+    assert fl.settings.declared(tau)["unit"] == "s" and tau.default == 0.005
+    cm = fl.control_model(fl.load_parameters("table1_calibrated"))
+    with pytest.raises(fl.ControllerError, match="'tau' must be > 0 s"):
+        cls(cm, tau=-1.0)
+    res = fl.run_batch("fig5", {"tau": [0.002, 0.02]}, controller="SMCLP", t_final=1.0,
+                       window=(0.5, 1.0))
+    for i, t in enumerate(res.tau):
+        single = fl.run_scenario("fig5", controller="SMCLP", tau=float(t), t_final=1.0, substeps=1)
+        mk = (single.t_k >= 0.5) & (single.t_k < 1.0)
+        e = (single.d_k - single.d_est_k)[mk]
+        assert res["est_error_samples_rms"][i] == pytest.approx(np.sqrt(np.mean(e**2)), rel=1e-12)
+    # a slower low-pass lags the 4.15 Hz sine more
+    assert res["est_error_samples_rms"][1] > 2 * res["est_error_samples_rms"][0]

@@ -70,11 +70,15 @@ def test_a_controller_with_only_some_of_the_contract_is_told_what_it_lacks():
         fl.simulate(plant, Partial(), 0.1)
     assert isinstance(fl.SMCDE(fl.control_model(fl.load_parameters("table1_calibrated"))),
                       fl.controllers.DigitalController)
-    # the names simulate reports are exactly the protocol's members
-    from flexarm_lib.controllers import CONTROLLER_MEMBERS, DigitalController
-    declared = set(DigitalController.__annotations__) | {
-        n for n, v in vars(DigitalController).items() if callable(v) and not n.startswith("_")}
-    assert set(CONTROLLER_MEMBERS) == declared
+    # the names simulate reports are exactly the members of the protocol's run part, and the
+    # whole contract's names are exactly DigitalController's (its own and the run part's)
+    from flexarm_lib.controllers import CONTRACT_MEMBERS, CONTROLLER_MEMBERS, DigitalController, SampledController
+
+    def declared(proto):
+        return set(proto.__annotations__) | {
+            n for n, v in vars(proto).items() if callable(v) and not n.startswith("_")}
+    assert set(CONTROLLER_MEMBERS) == declared(SampledController)
+    assert set(CONTRACT_MEMBERS) == declared(DigitalController) | declared(SampledController)
 
 
 def test_torque_limit_as_a_string(cm):

@@ -19,10 +19,12 @@ def single(scenario, delta, f, **kw):
 
 
 @pytest.mark.parametrize("controller,order,boundary", [("SMCDE", 1, 0.05), ("SMCDE", 2, None),
-                                                       ("SMC", 0, 0.05)])
+                                                       ("SMC", None, 0.05)])
 def test_sweep_matches_single_runs(controller, order, boundary):
     deltas, freqs = [0.5e-3, 2e-3], [3.0, 11.0]
-    kw = dict(controller=controller, taylor_order=order, boundary=boundary, t_final=1.5, window=(0.5, 1.5))
+    kw = dict(controller=controller, boundary=boundary, t_final=1.5, window=(0.5, 1.5))
+    if order is not None:                  # SMC declares no Taylor order (and refuses one)
+        kw["taylor_order"] = order
     res = fl.sweep("fig5", delta=deltas, frequency_hz=freqs, **kw)
     for i, d in enumerate(deltas):
         for j, f in enumerate(freqs):
