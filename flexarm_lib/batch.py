@@ -38,6 +38,7 @@ import numpy as np
 import scipy.linalg
 
 from ._checks import check_memory, check_time, finite_number, integer, record_cost
+from .closedloop import closed_loop
 from .controllers import CONTROLLERS, batch_key, declared_settings, restrict, stacked
 from .disturbances import Constant, Sine, Step
 from .exceptions import FlexarmError, MissingAttributeError, UnknownNameError, UnknownSettingError
@@ -549,26 +550,11 @@ def _run_group(cases, built, bar, done):
             Pa, Ga, la = Phi[:na], Gam[:na], lim[:na]
             while k < seg_end:
                 L = min(_CHUNK, seg_end - k)
-                Xa = X[:na]
-                for r in range(L):
-                    kk = k + r
-                    if kk in pre:
-                        i, j = pre[kk]
-                        Xa[i, j] += 1.0                      # a step on this sample instant
-                    u = _step(law, np.ascontiguousarray(Xa[:, :4].T))
-                    if limited:
-                        u = np.clip(u, -la, la)
-                        law.applied(u)
-                    buf_w[r, :na, :na_] = Xa
-                    buf_w[r, :na, na_] = u
-                    buf_w[r, :na, na_ + 1] = law.d_est
-                    Xa = np.matmul(Pa, Xa[:, :, None])[:, :, 0] + Ga * u[:, None]
-                    if kk in post:
-                        i, J = post[kk]
-                        Xa[i] += J                           # a step inside this period
-                X[:na] = Xa
+                state = [X[:na]]
+                bad = _chunk(law, k, k + L, state, Pa, Ga, la if limited else None, pre, post,
+                             buf_w, na, na_)
+                X[:na] = state[0]
                 acc.add(k, buf_w[:L, :na])
-                bad = ~np.all(np.isfinite(X[:na]) & (np.abs(X[:na]) < DIVERGENCE_LIMIT), axis=1)
                 if bad.any():
                     diverged[:na] |= bad
                     X[:na][bad] = 0.0
@@ -578,6 +564,60 @@ def _run_group(cases, built, bar, done):
     inverse = np.empty(nc, dtype=int)
     inverse[order] = np.arange(nc)
     return {m: v[inverse] for m, v in out.items()}, diverged[inverse]
+
+
+class _ArrayLaw:
+    """A stacked law as :func:`~flexarm_lib.closedloop.closed_loop` steps it (through
+    :func:`_step`, which names a law that says vectorised but branches on an array)."""
+
+    __slots__ = ("law",)
+
+    def __init__(self, law):
+        self.law = law
+
+    def step(self, rows):
+        return _step(self.law, rows)
+
+    def applied(self, u):
+        self.law.applied(u)
+
+
+def _chunk(law, start, stop, state, Pa, Ga, limit, pre, post, buf_w, na, na_):
+    """Samples start..stop-1 of the active cases through the one closed loop
+    (:func:`~flexarm_lib.closedloop.closed_loop`): the plant propagator is each case's exact
+    augmented exponential [x; z], a step on a sample instant or inside a period added where it
+    falls; the record is the chunk's buffer of [x; z; u; d_est] at the samples. Returns the
+    cases whose state left the divergence limit (checked at the chunk's end: they are set to 0
+    and carried on, their metrics NaN)."""
+    bad = np.zeros(na, dtype=bool)
+
+    def measure(m):
+        if m in pre:
+            i, j = pre[m]
+            state[0][i, j] += 1.0                            # a step on this sample instant
+        return np.ascontiguousarray(state[0][:, :4].T)
+
+    def record(m, u):
+        r = m - start
+        buf_w[r, :na, :na_] = state[0]
+        buf_w[r, :na, na_] = u
+        buf_w[r, :na, na_ + 1] = law.d_est
+
+    def propagate(m, u):
+        Xa = np.matmul(Pa, state[0][:, :, None])[:, :, 0] + Ga * u[:, None]
+        if m in post:
+            i, J = post[m]
+            Xa[i] += J                                       # a step inside this period
+        state[0] = Xa
+
+    def check(m):
+        if m == stop - 1:
+            X = state[0]
+            bad[:] = ~np.all(np.isfinite(X) & (np.abs(X) < DIVERGENCE_LIMIT), axis=1)
+        return False                    # a batch carries on: the other cases are still running
+
+    closed_loop(_ArrayLaw(law), start, stop, measure, propagate, limit, record, check)
+    return bad
 
 
 class CaseByCase:

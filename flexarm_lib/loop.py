@@ -22,6 +22,7 @@ import copy
 import numpy as np
 
 from ._checks import finite_number, instance, integer
+from .closedloop import closed_loop
 from .exceptions import FlexarmError
 from .models import ArmModel
 from .simulator import zoh
@@ -117,10 +118,18 @@ def loop_matrix(plant: ArmModel, controller, measure=None, warmup: int = 8,
         read = measure
     else:
         read = lambda k, x, u: (x[0], x[1], x[2], x[3])
-    x = np.zeros(plant.n_states)
-    for k in range(warmup):
-        u = controller.step(read(k, x, controller.u))
-        x = Phi @ x + Gam * u
+    def run(ctl, sensors, x, start, stop):
+        """The one closed loop (:func:`~flexarm_lib.closedloop.closed_loop`) over samples
+        start..stop-1 from plant state x (no limit, no noise); returns the state after."""
+        state = [x]
+
+        def propagate(k, u):
+            state[0] = Phi @ state[0] + Gam * u
+
+        closed_loop(ctl, start, stop, lambda k: sensors(k, state[0], ctl.u), propagate)
+        return state[0]
+
+    run(controller, read, np.zeros(plant.n_states), 0, warmup)
     objects = [controller] + ([measure] if measure is not None else [])
     sizes = [len(_get(o)) for o in objects]
     n = plant.n_states + sum(sizes)
@@ -132,9 +141,8 @@ def loop_matrix(plant: ArmModel, controller, measure=None, warmup: int = 8,
             i += size
         ctl = objs[0]
         f = objs[1] if measure is not None else read
-        xj = z[:plant.n_states]
-        u = ctl.step(f(warmup, xj, ctl.u))
-        return np.concatenate([Phi @ xj + Gam * u] + [_get(o) for o in objs])
+        x_next = run(ctl, f, z[:plant.n_states], warmup, warmup + 1)
+        return np.concatenate([x_next] + [_get(o) for o in objs])
 
     M = np.empty((n, n))
     for j in range(n):

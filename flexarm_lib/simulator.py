@@ -29,6 +29,7 @@ import scipy.linalg
 import scipy.signal
 
 from ._checks import check_memory, finite_number, integer, real_array
+from .closedloop import closed_loop
 from .controllers import CONTROLLER_MEMBERS, SampledController
 from .disturbances import Disturbance, as_disturbance, evaluate_function
 from .exceptions import FlexarmError
@@ -184,6 +185,7 @@ class SimulationResult:
     plant: ArmModel | None = None   # the simulated plant, the disturbance and the surface row c:
     dist: Disturbance | None = None  # what the exact metrics integrate (flexarm_lib.metrics)
     c: tuple | None = None
+    diverged_at: float | None = None  # [s] the end of the period where the state diverged
 
     @property
     def vibration(self) -> np.ndarray:
@@ -242,8 +244,8 @@ def _diverged(t):
 
 
 def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=None,
-             substeps: int = 10, measure=None, torque_limit: float | None = None
-             ) -> SimulationResult:
+             substeps: int = 10, measure=None, torque_limit: float | None = None,
+             on_divergence: str = "raise") -> SimulationResult:
     """Run ``controller`` on ``plant`` from ``x0`` for ``t_final`` seconds.
 
     Parameters
@@ -270,6 +272,11 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
         k = 0), what an observer needs. Default: the exact [q0, q0', q1, q1'].
     torque_limit : float, optional
         Actuator limit [N m]: the applied torque is clipped to +/- torque_limit.
+    on_divergence : {"raise", "nan"}
+        What a run whose state exceeds :data:`DIVERGENCE_LIMIT` does: raise SimulationError
+        (default), or stop there and return a result whose samples from that period on are NaN,
+        with ``diverged_at`` [s] set (its metrics are then NaN): a loop over perturbed plants or
+        sensor settings can record the failure instead of catching it.
 
     Returns
     -------
@@ -278,7 +285,7 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
     Raises
     ------
     SimulationError
-        For bad input, or when the run diverges.
+        For bad input, or when the run diverges (unless ``on_divergence="nan"``).
 
     Examples
     --------
@@ -294,6 +301,8 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
     True
     """
     t_final, delta, N, x0 = _check_inputs(plant, controller, t_final, x0, substeps)
+    if on_divergence not in ("raise", "nan"):
+        raise SimulationError(f"on_divergence must be 'raise' or 'nan', got {on_divergence!r}")
     if measure is not None:
         import inspect
         try:
@@ -318,11 +327,15 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
     S = np.empty(N)
     DE = np.empty(N)
     DA = np.empty(N)
-    lim = math.inf if torque_limit is None else float(torque_limit)
+    U[:] = S[:] = DE[:] = DA[:] = np.nan
     if measure is None:
-        X = _loop_decoupled(plant, controller, disc, W, x0, U, S, DE, DA, lim)
+        X, bad = _loop_decoupled(plant, controller, disc, W, x0, U, S, DE, DA, torque_limit)
     else:
-        X = _loop_general(controller, disc, W, x0, U, S, DE, DA, lim, measure)
+        X, bad = _loop_general(controller, disc, W, x0, U, S, DE, DA, torque_limit, measure)
+    if bad is not None:
+        if on_divergence == "raise":
+            raise _diverged((bad + 1) * delta)
+        U[bad + 1:] = S[bad + 1:] = DE[bad + 1:] = DA[bad + 1:] = np.nan
     # fine grid
     P2 = disc.phi.transpose(2, 0, 1).reshape(nx, (substeps + 1) * nx)      # P2[b, j n + a] = phi[j, a, b]
     xf = (X[:-1] @ P2).reshape(N, substeps + 1, nx) + U[:, None, None] * disc.gamma[None] + W
@@ -338,36 +351,39 @@ def simulate(plant: ArmModel, controller, t_final: float, x0=None, disturbance=N
         d_est=hold(DE), s=x_fine[:, :4] @ c, t_k=t_k, x_k=X, u_k=U, s_k=S, d_est_k=DE,
         d_avg_k=DA, d_k=dist(t_k), delta=delta, controller=controller.describe(),
         disturbance=dist.describe(), length=plant.params.length,
-        max_frequency=dist.max_frequency, plant=plant, dist=dist, c=tuple(c.tolist()))
-
-
-def _record(controller, k, U, S, DE, DA, u):
-    U[k] = u
-    S[k] = controller.s
-    DE[k] = controller.d_est
-    DA[k] = controller.d_avg
+        max_frequency=dist.max_frequency, plant=plant, dist=dist, c=tuple(c.tolist()),
+        diverged_at=None if bad is None else (bad + 1) * delta)
 
 
 def _loop_general(controller, disc, W, x0, U, S, DE, DA, lim, measure):
+    """The closed loop (:func:`~flexarm_lib.closedloop.closed_loop`) on the full state, with
+    the exact discretisation as its plant propagator. Returns (X, index of the diverging sample
+    or None)."""
     N = len(U)
-    X = np.empty((N + 1, len(x0)))
+    X = np.full((N + 1, len(x0)), np.nan)
     Phi, Gam, Wm = disc.phi[-1], disc.gamma[-1], W[:, -1]
-    x = x0.copy()
-    for k in range(N):
-        X[k] = x
+    state = [x0.copy()]
+
+    def sense(k):
+        x = X[k] = state[0]
         y = measure(k, x, U[k - 1] if k else 0.0)
         if k == 0:
             _check_measurement(y)
-        u = controller.step(y)
-        if abs(u) > lim:
-            u = math.copysign(lim, u)
-            controller.applied(u)
-        _record(controller, k, U, S, DE, DA, u)
-        x = Phi @ x + Gam * u + Wm[k]
-        if not np.all(np.abs(x) < DIVERGENCE_LIMIT):
-            raise _diverged((k + 1) * disc.delta)
-    X[N] = x
-    return X
+        return y
+
+    def record(k, u):
+        U[k], S[k], DE[k], DA[k] = u, controller.s, controller.d_est, controller.d_avg
+
+    def propagate(k, u):
+        state[0] = Phi @ state[0] + Gam * u + Wm[k]
+
+    def check(k):
+        return not np.all(np.abs(state[0]) < DIVERGENCE_LIMIT)
+
+    bad = closed_loop(controller, 0, N, sense, propagate, lim, record, check)
+    if bad is None:
+        X[N] = state[0]
+    return X, bad
 
 
 def _check_measurement(y) -> None:
@@ -384,40 +400,46 @@ def _check_measurement(y) -> None:
 
 
 def _loop_decoupled(plant, controller, disc, W, x0, U, S, DE, DA, lim):
-    """The closed loop on [q0, q0', q1, q1'] in plain Python; higher modes afterwards."""
+    """The closed loop (:func:`~flexarm_lib.closedloop.closed_loop`) with the fast plant
+    propagator: the four states [q0, q0', q1, q1'] the controller sees, in plain Python floats
+    (a step is a handful of multiplications, where numpy's per-call overhead would dominate);
+    the higher modes afterwards, driven by the now known torque. Returns (X, index of the
+    diverging sample or None)."""
     N = len(U)
     Phi, Gam = disc.phi[-1], disc.gamma[-1]
     p = Phi[:4, :4].tolist()
     (p00, p01, p02, p03), (p10, p11, p12, p13), (p20, p21, p22, p23), (p30, p31, p32, p33) = p
     g0, g1, g2, g3 = Gam[:4].tolist()
     w4 = W[:, -1, :4].tolist()
-    x0_, x1, x2, x3 = x0[:4].tolist()
-    X4 = [None] * (N + 1)
-    step = controller.step
+    X4 = [tuple(x0[:4].tolist())]
     big = DIVERGENCE_LIMIT
     Ul, Sl, DEl, DAl = [], [], [], []
     rec_u, rec_s, rec_de, rec_da = Ul.append, Sl.append, DEl.append, DAl.append
-    for k in range(N):
-        X4[k] = (x0_, x1, x2, x3)
-        u = step((x0_, x1, x2, x3))
-        if u > lim or u < -lim:
-            u = lim if u > 0 else -lim
-            controller.applied(u)
+    sense = X4.__getitem__
+
+    def record(k, u):
         rec_u(u)
         rec_s(controller.s)
         rec_de(controller.d_est)
         rec_da(controller.d_avg)
+
+    def propagate(k, u):
+        x0_, x1, x2, x3 = X4[k]
         wk = w4[k]
-        x0_, x1, x2, x3 = (p00 * x0_ + p01 * x1 + p02 * x2 + p03 * x3 + g0 * u + wk[0],
-                           p10 * x0_ + p11 * x1 + p12 * x2 + p13 * x3 + g1 * u + wk[1],
-                           p20 * x0_ + p21 * x1 + p22 * x2 + p23 * x3 + g2 * u + wk[2],
-                           p30 * x0_ + p31 * x1 + p32 * x2 + p33 * x3 + g3 * u + wk[3])
-        if not (-big < x0_ < big and -big < x1 < big and -big < x2 < big and -big < x3 < big):
-            raise _diverged((k + 1) * disc.delta)
-    X4[N] = (x0_, x1, x2, x3)
-    U[:], S[:], DE[:], DA[:] = Ul, Sl, DEl, DAl
-    X = np.empty((N + 1, plant.n_states))
-    X[:, :4] = X4
+        X4.append((p00 * x0_ + p01 * x1 + p02 * x2 + p03 * x3 + g0 * u + wk[0],
+                   p10 * x0_ + p11 * x1 + p12 * x2 + p13 * x3 + g1 * u + wk[1],
+                   p20 * x0_ + p21 * x1 + p22 * x2 + p23 * x3 + g2 * u + wk[2],
+                   p30 * x0_ + p31 * x1 + p32 * x2 + p33 * x3 + g3 * u + wk[3]))
+
+    def check(k):
+        x0_, x1, x2, x3 = X4[k + 1]
+        return not (-big < x0_ < big and -big < x1 < big and -big < x2 < big and -big < x3 < big)
+
+    bad = closed_loop(controller, 0, N, sense, propagate, lim, record, check)
+    n = len(Ul)
+    U[:n], S[:n], DE[:n], DA[:n] = Ul, Sl, DEl, DAl
+    X = np.full((N + 1, plant.n_states), np.nan)
+    X[:len(X4), :4] = X4
     # higher modes: x_{k+1} = Phi_i x_k + Gamma_i u_k + w_k, one 2x2 block each, diagonalised
     for i in range(1, plant.n_modes):
         sl = slice(2 + 2 * i, 4 + 2 * i)
@@ -430,7 +452,11 @@ def _loop_decoupled(plant, controller, disc, W, x0, U, S, DE, DA, lim):
         for r in range(2):
             Z[1:, r], _ = scipy.signal.lfilter([1.0], [1.0, -lam[r]], drive[:, r], zi=[lam[r] * z0[r]])
         X[:, sl] = (Z @ V.T).real
-    if not np.all(np.abs(X) < big):
-        bad = np.argmax(np.any(np.abs(X) >= big, axis=1))
-        raise _diverged(bad * disc.delta)
-    return X
+    if bad is not None:                  # the four states diverged: nothing after is a number
+        X[bad + 1:] = np.nan
+        return X, bad
+    if not np.all(np.abs(X) < big):      # a higher mode diverged
+        bad = int(np.argmax(np.any(np.abs(X) >= big, axis=1)))
+        X[bad:] = np.nan
+        return X, bad - 1
+    return X, None

@@ -156,3 +156,54 @@ def test_metrics_on_known_signals():
     assert settling_time(t, y, 0.01) == pytest.approx(math.log(100) / 5, abs=1e-3)
     assert math.isnan(settling_time(t, np.ones_like(t), 0.5))
     assert total_variation([0, 1, -1, 2]) == 6.0
+
+
+def test_divergence_recorded_as_nan_is_the_run_up_to_there(calibrated):
+    """Issue 22 item 2: on_divergence="nan" stops the loop at the diverging period and returns
+    NaN from there on; the samples before it are those of a run that ends just before (a second
+    run), and one more exact period from the last finite sample leaves the divergence limit."""
+    cm = fl.control_model(calibrated)
+    make = lambda: fl.SMC(cm, c=[-2.0, 1.0, 1.0, 1.0], k=0.45, boundary=0.05)
+    x0 = np.array([0.1, 0, 0, 0])
+    r = fl.simulate(cm, make(), 60.0, x0, on_divergence="nan", substeps=1)
+    assert r.diverged_at is not None and 0 < r.diverged_at < 60.0
+    m = int(round(r.diverged_at / r.delta)) - 1            # the sample whose period diverged
+    assert np.all(np.isfinite(r.u_k[:m + 1])) and np.all(np.isnan(r.u_k[m + 1:]))
+    assert np.all(np.isfinite(r.x_k[:m + 1])) and np.all(np.isnan(r.x_k[m + 1:]))
+    before = fl.simulate(cm, make(), m * r.delta, x0, substeps=1)
+    np.testing.assert_array_equal(r.u_k[:m], before.u_k)
+    np.testing.assert_array_equal(r.x_k[:m + 1], before.x_k)
+    Phi, Gam = fl.simulator.zoh(cm.A, cm.B, r.delta)
+    assert np.max(np.abs(Phi @ r.x_k[m] + Gam * r.u_k[m])) >= fl.simulator.DIVERGENCE_LIMIT
+    # the general loop (a measure function) finds the same period
+    general = fl.simulate(cm, make(), 60.0, x0, on_divergence="nan", substeps=1,
+                          measure=lambda k, x, u: (x[0], x[1], x[2], x[3]))
+    assert general.diverged_at == r.diverged_at
+    np.testing.assert_allclose(general.u_k[:m + 1], r.u_k[:m + 1], rtol=1e-9, atol=1e-12)
+    with pytest.raises(fl.SimulationError, match="on_divergence must be 'raise' or 'nan'"):
+        fl.simulate(cm, make(), 1.0, x0, on_divergence="ignore")
+
+
+def test_a_run_that_does_not_diverge_has_no_divergence_time(calibrated):
+    cm = fl.control_model(calibrated)
+    r = fl.simulate(cm, fl.SMCDE(cm, boundary=0.05), 0.5, np.array([0.1, 0, 0, 0]),
+                    on_divergence="nan")
+    assert r.diverged_at is None and np.all(np.isfinite(r.x_k))
+
+
+def test_the_torque_clip_is_written_once():
+    """The one clip of every runner: floats and arrays over cases, per-case limits."""
+    from flexarm_lib.closedloop import clip_torque
+    assert clip_torque(2.0, 1.5) == 1.5 and clip_torque(-2.0, 1.5) == -1.5
+    u = 0.7
+    assert clip_torque(u, 1.0) is u                     # unchanged: the loop calls no applied()
+    np.testing.assert_array_equal(clip_torque(np.array([-3.0, 0.2, 3.0]), np.array([1.0, 1.0, np.inf])),
+                                  [-1.0, 0.2, 3.0])
+    import ast
+    import pathlib
+    lib = pathlib.Path(fl.__file__).parent
+    for module in ("simulator", "batch", "loop", "sensors"):
+        src = (lib / f"{module}.py").read_text()
+        assert "np.clip(u" not in src and "copysign(lim" not in src, module
+        assert "closed_loop(" in src or module == "sensors", module
+        ast.parse(src)
