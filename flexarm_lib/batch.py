@@ -414,8 +414,9 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, allow_long: bo
         others = {}
     shape = tuple(len(v) for v in axes.values())
     n_cases = int(np.prod(shape))
-    modes = max([base.plant_modes] + [integer("plant_modes", v, 1, 50, SweepError)
-                                      for v in axes.get("plant_modes", [])])
+    modes = max([base.plant_modes if base.plant is None else base.plant.n_modes]
+                + [integer("plant_modes", v, 1, 50, SweepError) for v in axes.get("plant_modes", [])]
+                + [getattr(v, "n_modes", 1) for v in axes.get("plant", [])])
     na_ = 2 * modes + 2 + max(base.disturbance.n_states, 2)
     check_memory(8.0 * n_cases * (na_**2 + (_CHUNK + 2) * (na_ + 4) + 60),
                  f"a batch of {' x '.join(map(str, shape))} = {n_cases} cases",

@@ -13,9 +13,9 @@ from ._checks import finite_number, integer
 from .controllers import CONTROLLERS, build_controller, declared_settings
 from .disturbances import Disturbance, disturbance_from_spec
 from .exceptions import FlexarmError, MissingAttributeError, UnknownNameError, UnknownSettingError
-from .models import arm_model, control_model
+from .models import ArmModel, arm_model, control_model
 from .parameters import DATA_DIR, load_parameters
-from .settings import IgnoredSettingError, setting_fields, setting_names, settings_from
+from .settings import IgnoredSettingError, setting_fields, setting_names, settings_from, value_key
 from .simulator import simulate
 
 __all__ = ["SCENARIO_FILE", "GENERAL_FIELDS", "Scenario", "ScenarioError", "UnknownScenarioError",
@@ -85,7 +85,7 @@ def _models_of(params, plant_modes: int):
 
 #: the fields of a scenario that are not a controller's settings
 GENERAL_FIELDS = ("controller", "disturbance", "parameters", "plant_modes", "x0_q0", "t_final",
-                  "window", "torque_limit")
+                  "window", "torque_limit", "plant")
 
 
 def _controller_class(name):
@@ -130,7 +130,9 @@ class Scenario:
     its fields read as attributes of the scenario (``sc.k``, ``sc.delta``, ``sc.taylor_order``
     for an SMCDE; ``sc.estimator_bandwidth`` for DOB, ESO, UDE). Change fields with
     :meth:`replace` or the keyword arguments of :func:`run_scenario`: a setting the chosen
-    controller does not declare is refused, naming it.
+    controller does not declare is refused, naming it. ``plant``, when given, is the simulated
+    arm (e.g. a :func:`~flexarm_lib.models.perturbed_model`) in place of ``arm_model(parameters,
+    plant_modes)``; the controller is still designed on ``control_model(parameters)``.
     """
 
     name: str
@@ -144,6 +146,7 @@ class Scenario:
     window: tuple
     torque_limit: float | None = None
     settings: object = None
+    plant: ArmModel | None = None
 
     def __post_init__(self):
         num = lambda name, **kw: object.__setattr__(
@@ -161,6 +164,10 @@ class Scenario:
         if not 0 <= t0 < t1:
             raise ScenarioError(f"window must satisfy 0 <= t0 < t1, got {self.window!r}")
         object.__setattr__(self, "window", (t0, t1))
+        if self.plant is not None and not isinstance(self.plant, ArmModel):
+            raise ScenarioError(f"plant must be an ArmModel (e.g. perturbed_model(arm_model(...), "
+                                f"omega1=0.9)) or None (the arm_model of parameters and "
+                                f"plant_modes), got {self.plant!r}")
         cls = _controller_class(self.controller)
         if self.settings is None or isinstance(self.settings, dict):
             object.__setattr__(self, "settings", _settings(cls, self.settings or {}))
@@ -187,9 +194,11 @@ class Scenario:
 
     @property
     def model_key(self) -> tuple:
-        """What fixes the plant and the control model: (parameters, plant_modes); runs with
-        equal keys share the same models."""
-        return (self.parameters, self.plant_modes)
+        """What fixes the plant and the control model: (parameters, plant_modes), or, for a
+        given ``plant``, (parameters, the plant by value); runs with equal keys share them."""
+        if self.plant is None:
+            return (self.parameters, self.plant_modes)
+        return (self.parameters, value_key(self.plant))
 
     def replace(self, **changes) -> "Scenario":
         """A copy with general fields and controller settings changed. A new ``controller``
@@ -217,6 +226,8 @@ class Scenario:
     def build(self):
         """(plant, controller, x0, disturbance) ready for :func:`~flexarm_lib.simulator.simulate`."""
         plant, cm = _models(self.parameters, self.plant_modes)
+        if self.plant is not None:           # a given plant (a perturbed arm), the design's cm
+            plant = self.plant
         ctl = build_controller(CONTROLLERS[self.controller], cm, self.settings)
         x0 = np.zeros(plant.n_states)
         x0[0] = self.x0_q0
@@ -243,8 +254,11 @@ def get_scenario(name: str, **overrides) -> Scenario:
     return sc.replace(**overrides)
 
 
-def run_scenario(name: str, substeps: int = 10, **overrides):
+def run_scenario(name: str, substeps: int = 10, on_divergence: str = "raise", **overrides):
     """Simulate a named experiment; returns a :class:`~flexarm_lib.simulator.SimulationResult`.
+
+    ``substeps`` and ``on_divergence`` are those of :func:`~flexarm_lib.simulator.simulate`;
+    ``overrides`` are fields and controller settings of the scenario (:meth:`Scenario.replace`).
 
     Examples
     --------
@@ -257,7 +271,7 @@ def run_scenario(name: str, substeps: int = 10, **overrides):
     sc = get_scenario(name, **overrides)
     plant, ctl, x0, dist = sc.build()
     return simulate(plant, ctl, sc.t_final, x0, dist, substeps=substeps,
-                    torque_limit=sc.torque_limit)
+                    torque_limit=sc.torque_limit, on_divergence=on_divergence)
 
 
 def operating_points() -> dict[str, tuple[float, float]]:

@@ -339,3 +339,25 @@ def test_batches_flag_cases_beyond_small_deflection():
                             disturbance={"kind": "sine", "amplitude": a, "frequency_hz": 4.15})
         assert bool(res.beyond_small_deflection[i]) == fl.metrics.beyond_small_deflection(r)
     assert res.beyond_small_deflection.tolist() == [False, True]
+
+
+# ------------------------------------------------------------------ a plant-model axis
+def test_a_plant_model_axis_equals_single_runs_and_records_divergence():
+    """Issue 22 item 2: notebook 07's try/except loop over perturbed plants as a batch axis;
+    the case that diverges (SMC, omega_1 x 0.75, notebook 07's 'div') is flagged, its metrics
+    NaN, as simulate(on_divergence="nan") records it; the others equal single runs."""
+    plant3 = fl.arm_model(fl.load_parameters("table1_calibrated"), 3)
+    plants = [fl.perturbed_model(plant3, omega1=f) for f in (0.75, 1.1)]
+    res = fl.run_batch("fig5", {"plant": plants, "controller": ["SMC", "SMCDE"]})
+    assert res.shape == (2, 2)
+    assert res.diverged.tolist() == [[True, False], [False, False]]
+    assert np.isnan(res["vibration_rms"][0, 0])
+    for i, plant in enumerate(plants):
+        for j, name in enumerate(("SMC", "SMCDE")):
+            r = fl.run_scenario("fig5", controller=name, plant=plant, on_divergence="nan")
+            assert (r.diverged_at is not None) == bool(res.diverged[i, j])
+            if r.diverged_at is None:
+                m = r.metrics(window=(3.0, 5.0))
+                assert res["vibration_rms"][i, j] == pytest.approx(m["vibration_rms"], rel=1e-6)
+    with pytest.raises(fl.ScenarioError, match="plant must be an ArmModel"):
+        fl.run_batch("fig5", {"plant": ["not a model"]}, t_final=0.2, window=(0.1, 0.2))
