@@ -333,7 +333,9 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, allow_long: bo
         axis name -> sequence of values; the result has one dimension per axis, in this order.
         An axis is a general scenario field (``controller`` (a name of
         :data:`~flexarm_lib.controllers.CONTROLLERS`), ``torque_limit``, ``x0_q0``,
-        ``plant_modes``, ``disturbance`` (specs) ...), any setting a batch controller declares
+        ``plant_modes``, ``disturbance`` (specs), ``plant`` (ArmModels, e.g. perturbed arms:
+        the controller stays designed on the control model), ``sensors`` (SensorSpecs: each
+        case's controller sees its own sensor chain) ...), any setting a batch controller declares
         (``delta`` [s], ``k`` [N m], ``boundary``, ``c``, ``taylor_order``, ``jump_threshold``,
         ``estimator_bandwidth``, a registered class's own such as the README's ``tau``), or a
         setting of the disturbance's one part: ``amplitude`` [N m], ``frequency_hz`` [Hz] and
@@ -436,7 +438,8 @@ def run_batch(scenario, grid: dict, progress: bool | None = None, allow_long: bo
     built = [c.build() for c in cases]
     groups: dict = {}
     for i, (_, ctl, _, dist) in enumerate(built):
-        key = (cases[i].model_key, batch_key(ctl), tuple(type(p) for p in dist.parts))
+        key = (cases[i].model_key, batch_key(ctl), tuple(type(p) for p in dist.parts),
+               cases[i].sensors is None)
         groups.setdefault(key, []).append(i)
     metrics = {m: np.full(n_cases, np.nan) for m in BATCH_METRICS}
     diverged = np.zeros(n_cases, dtype=bool)
@@ -541,6 +544,10 @@ def _run_group(cases, built, bar, done):
     law = _law([b[1] for b in built], cases[0])
     diverged = np.zeros(nc, dtype=bool)
     buf_w = np.empty((_CHUNK, nc, nw))               # [x; z; u; d_est] at the samples
+    sensors = [c.sensor_chain() for c in cases] if cases[0].sensors is not None else None
+    for chain in sensors or ():
+        chain.reset()
+    last_u = np.zeros(nc)                            # the torque applied over the last period
     Nmax, k = int(counts[0]), 0
     with np.errstate(over="ignore", invalid="ignore"):
         while k < Nmax:
@@ -553,7 +560,7 @@ def _run_group(cases, built, bar, done):
                 L = min(_CHUNK, seg_end - k)
                 state = [X[:na]]
                 bad = _chunk(law, k, k + L, state, Pa, Ga, la if limited else None, pre, post,
-                             buf_w, na, na_)
+                             buf_w, na, na_, sensors and (sensors[:na], n, last_u))
                 X[:na] = state[0]
                 acc.add(k, buf_w[:L, :na])
                 if bad.any():
@@ -583,22 +590,31 @@ class _ArrayLaw:
         self.law.applied(u)
 
 
-def _chunk(law, start, stop, state, Pa, Ga, limit, pre, post, buf_w, na, na_):
+def _chunk(law, start, stop, state, Pa, Ga, limit, pre, post, buf_w, na, na_, sensors=None):
     """Samples start..stop-1 of the active cases through the one closed loop
     (:func:`~flexarm_lib.closedloop.closed_loop`): the plant propagator is each case's exact
     augmented exponential [x; z], a step on a sample instant or inside a period added where it
     falls; the record is the chunk's buffer of [x; z; u; d_est] at the samples. Returns the
     cases whose state left the divergence limit (checked at the chunk's end: they are set to 0
-    and carried on, their metrics NaN)."""
+    and carried on, their metrics NaN). ``sensors``: (the active cases' sensor chains, plant
+    states, the torques of the last period), each case's chain given its plant state and the
+    torque applied, as in simulate; None: the exact states."""
     bad = np.zeros(na, dtype=bool)
 
     def measure(m):
         if m in pre:
             i, j = pre[m]
             state[0][i, j] += 1.0                            # a step on this sample instant
+        if sensors:
+            chains, n, last_u = sensors
+            X = state[0]
+            return np.array([chain(m, X[i, :n], last_u[i]) for i, chain in enumerate(chains)],
+                            dtype=float).T.copy()
         return np.ascontiguousarray(state[0][:, :4].T)
 
     def record(m, u):
+        if sensors:
+            sensors[2][:na] = u
         r = m - start
         buf_w[r, :na, :na_] = state[0]
         buf_w[r, :na, na_] = u

@@ -15,6 +15,7 @@ from .disturbances import Disturbance, disturbance_from_spec
 from .exceptions import FlexarmError, MissingAttributeError, UnknownNameError, UnknownSettingError
 from .models import ArmModel, arm_model, control_model
 from .parameters import DATA_DIR, load_parameters
+from .sensors import SensorSpec, sensor_chain
 from .settings import IgnoredSettingError, setting_fields, setting_names, settings_from, value_key
 from .simulator import simulate
 
@@ -85,7 +86,7 @@ def _models_of(params, plant_modes: int):
 
 #: the fields of a scenario that are not a controller's settings
 GENERAL_FIELDS = ("controller", "disturbance", "parameters", "plant_modes", "x0_q0", "t_final",
-                  "window", "torque_limit", "plant")
+                  "window", "torque_limit", "plant", "sensors")
 
 
 def _controller_class(name):
@@ -133,6 +134,8 @@ class Scenario:
     controller does not declare is refused, naming it. ``plant``, when given, is the simulated
     arm (e.g. a :func:`~flexarm_lib.models.perturbed_model`) in place of ``arm_model(parameters,
     plant_modes)``; the controller is still designed on ``control_model(parameters)``.
+    ``sensors``, when given, is what the controller sees (:meth:`sensor_chain`); None: the exact
+    states.
     """
 
     name: str
@@ -147,6 +150,7 @@ class Scenario:
     torque_limit: float | None = None
     settings: object = None
     plant: ArmModel | None = None
+    sensors: SensorSpec | None = None
 
     def __post_init__(self):
         num = lambda name, **kw: object.__setattr__(
@@ -168,6 +172,9 @@ class Scenario:
             raise ScenarioError(f"plant must be an ArmModel (e.g. perturbed_model(arm_model(...), "
                                 f"omega1=0.9)) or None (the arm_model of parameters and "
                                 f"plant_modes), got {self.plant!r}")
+        if self.sensors is not None and not isinstance(self.sensors, SensorSpec):
+            raise ScenarioError(f"sensors must be a SensorSpec (e.g. SensorSpec.rig()) or None "
+                                f"(the exact states), got {self.sensors!r}")
         cls = _controller_class(self.controller)
         if self.settings is None or isinstance(self.settings, dict):
             object.__setattr__(self, "settings", _settings(cls, self.settings or {}))
@@ -223,6 +230,17 @@ class Scenario:
         settings = _settings(cls, {**values, **rest})
         return dataclasses.replace(self, **general, settings=settings)
 
+    def sensor_chain(self):
+        """The measurement of this scenario's controller: None for the exact states, else
+        the chain of ``sensors`` (its ``velocity``: a :class:`~flexarm_lib.sensors.RigObserver`
+        for "rig", a :class:`~flexarm_lib.sensors.SensorChain` otherwise), a new one per call,
+        as :func:`~flexarm_lib.sensors.simulate_with_sensors` builds it."""
+        if self.sensors is None:
+            return None
+        plant, cm = _models(self.parameters, self.plant_modes)
+        plant = plant if self.plant is None else self.plant
+        return sensor_chain(plant, cm, self.sensors, self.settings.delta)
+
     def build(self):
         """(plant, controller, x0, disturbance) ready for :func:`~flexarm_lib.simulator.simulate`."""
         plant, cm = _models(self.parameters, self.plant_modes)
@@ -271,7 +289,8 @@ def run_scenario(name: str, substeps: int = 10, on_divergence: str = "raise", **
     sc = get_scenario(name, **overrides)
     plant, ctl, x0, dist = sc.build()
     return simulate(plant, ctl, sc.t_final, x0, dist, substeps=substeps,
-                    torque_limit=sc.torque_limit, on_divergence=on_divergence)
+                    torque_limit=sc.torque_limit, on_divergence=on_divergence,
+                    measure=sc.sensor_chain())
 
 
 def operating_points() -> dict[str, tuple[float, float]]:

@@ -36,7 +36,7 @@ from .metrics import _window_mask
 from .models import ArmModel, arm_model
 
 __all__ = ["SensorError", "SensorSpec", "SensorChain", "RigObserver", "modal_rms",
-           "simulate_with_sensors", "QUANTISED_NOTE"]
+           "simulate_with_sensors", "sensor_chain", "QUANTISED_NOTE"]
 
 #: The line a notebook prints above the numbers of a run with a quantised encoder. Such a run is
 #: one realisation of the rounding: a last-bit difference in a sum (a NumPy or SciPy build other
@@ -385,12 +385,22 @@ def simulate_with_sensors(plant: ArmModel, control: ArmModel, controller, spec: 
         If the loop diverges.
     """
     from .simulator import simulate
+    chain = sensor_chain(plant, control, spec, controller.delta, velocity, disturbance_intensity,
+                         design_modes)
+    return simulate(plant, controller, t_final, x0, disturbance, measure=chain, **kwargs)
+
+
+def sensor_chain(plant: ArmModel, control: ArmModel, spec: SensorSpec, delta: float,
+                 velocity: str | None = None, disturbance_intensity: float = 0.1,
+                 design_modes: int = 2):
+    """The measurement of a loop with the rig's sensors: a :class:`RigObserver` for
+    ``velocity="rig"``, else a :class:`SensorChain` (default ``spec.velocity``), for sampling
+    period ``delta`` [s]. What :func:`simulate_with_sensors`, a scenario's ``sensors`` and a
+    batch's build, each a new chain (its own noise generator, seeded by ``spec.seed``)."""
     instance("spec", spec, SensorSpec, SensorError, "a SensorSpec (e.g. SensorSpec.rig())")
     velocity = spec.velocity if velocity is None else velocity
     if velocity == "rig":
-        chain = RigObserver(plant, control, spec, controller.delta, design_modes=design_modes,
-                            disturbance_intensity=disturbance_intensity)
-    else:
-        chain = SensorChain(plant, control, spec, controller.delta, velocity=velocity,
-                            disturbance_intensity=disturbance_intensity)
-    return simulate(plant, controller, t_final, x0, disturbance, measure=chain, **kwargs)
+        return RigObserver(plant, control, spec, delta, design_modes=design_modes,
+                           disturbance_intensity=disturbance_intensity)
+    return SensorChain(plant, control, spec, delta, velocity=velocity,
+                       disturbance_intensity=disturbance_intensity)

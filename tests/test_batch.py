@@ -361,3 +361,38 @@ def test_a_plant_model_axis_equals_single_runs_and_records_divergence():
                 assert res["vibration_rms"][i, j] == pytest.approx(m["vibration_rms"], rel=1e-6)
     with pytest.raises(fl.ScenarioError, match="plant must be an ArmModel"):
         fl.run_batch("fig5", {"plant": ["not a model"]}, t_final=0.2, window=(0.1, 0.2))
+
+
+# ------------------------------------------------------------------ a sensors axis
+def test_a_sensors_axis_equals_single_runs_with_those_sensors():
+    """Issue 22 item 2: notebook 06's try/except loop over sensor settings as a batch axis.
+    Each case's controller sees its own sensor chain (noise seeded per spec), as
+    simulate_with_sensors builds it; a diverging setting is flagged, as simulate records it."""
+    specs = [fl.SensorSpec(encoder_counts=0, filter_cutoff_hz=cut, velocity=v)
+             for cut in (None, 8.0) for v in ("difference", "observer")]
+    res = fl.run_batch("fig5", {"sensors": specs, "plant_modes": [1, 3]}, t_final=1.5,
+                       window=(1.0, 1.5))
+    assert res.shape == (4, 2)
+    plants = {n: fl.arm_model(fl.load_parameters("table1_calibrated"), n) for n in (1, 3)}
+    cm = fl.control_model(fl.load_parameters("table1_calibrated"))
+    for i, spec in enumerate(specs):
+        for j, n in enumerate((1, 3)):
+            x0 = np.zeros(plants[n].n_states)
+            x0[0] = 0.1
+            r = fl.simulate_with_sensors(plants[n], cm, fl.SMCDE(cm, boundary=0.05), spec, 1.5,
+                                         x0, fl.sine_disturbance(0.5, 4.15), substeps=1,
+                                         on_divergence="nan")
+            assert bool(res.diverged[i, j]) == (r.diverged_at is not None), (spec, n)
+            if r.diverged_at is None:
+                mk = (r.t_k >= 1.0) & (r.t_k < 1.5)
+                assert res["u_rms"][i, j] == pytest.approx(np.sqrt(np.mean(r.u_k[mk] ** 2)),
+                                                           rel=1e-9)
+    assert res.diverged.any() and not res.diverged.all()     # the axis tells them apart
+    # the rig's sensors (quantised encoder, noise, the RigObserver of notebook 07)
+    rig = fl.run_batch("fig5", {"k": [0.45]}, sensors=fl.SensorSpec.rig(), t_final=1.5,
+                       window=(1.0, 1.5))
+    r = fl.run_scenario("fig5", sensors=fl.SensorSpec.rig(), t_final=1.5, substeps=1)
+    mk = (r.t_k >= 1.0) & (r.t_k < 1.5)
+    assert rig["u_rms"][0] == pytest.approx(np.sqrt(np.mean(r.u_k[mk] ** 2)), rel=1e-9)
+    with pytest.raises(fl.ScenarioError, match="sensors must be a SensorSpec"):
+        fl.run_batch("fig5", {"sensors": ["rig"]}, t_final=0.2, window=(0.1, 0.2))
