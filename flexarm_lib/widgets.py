@@ -397,13 +397,16 @@ def explorer_title(values: dict) -> str:
     """The figure title, with the values as the sliders show them (3 significant digits)."""
     law = "sgn" if values["boundary"] == 0 else f"sat(s/{values['boundary']:.3g})"
     cls = CONTROLLERS.get(values["controller"])
-    declared = setting_names(cls.Settings) if cls is not None else {}
+    # what the controller declares is what its run used (explorer_run passes it nothing else)
+    declared = setting_names(cls.Settings) if cls is not None else {"k": "k", "boundary": "boundary"}
     est = f", Taylor order {int(values['taylor_order'])}" if "taylor_order" in declared else ""
     if "estimator_bandwidth" in declared:
         est = f", ω_b = {values.get('estimator_bandwidth') or DEFAULT_BANDWIDTH:.3g} rad/s"
     from .scenarios import get_scenario
-    k = get_scenario("fig5").k
-    return (f"{values['controller']}: k = {k:g} N m, {law}, δ = {values['delta_ms']:.3g} ms{est}\n"
+    parts = [f"k = {get_scenario('fig5').k:g} N m"] if "k" in declared else []
+    parts += [law] if "boundary" in declared else []
+    parts.append(f"δ = {values['delta_ms']:.3g} ms")
+    return (f"{values['controller']}: {', '.join(parts)}{est}\n"
             f"d = {values['amplitude']:.3g} sin(2π {values['frequency_hz']:.3g} t) N m")
 
 

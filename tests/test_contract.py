@@ -129,7 +129,8 @@ def test_a_protocol_only_controller_runs_in_the_explorer(hold):
     before = ex.n_updates
     ex.set(controller="HOLD")                        # the update function
     assert ex.error is None and ex.n_updates == before + 1
-    assert ex.title.get_text().startswith("HOLD: k = ")
+    # the title names what the controller declares (HOLD has no k and no boundary layer)
+    assert ex.title.get_text().startswith("HOLD: δ = 1 ms\n")
 
 
 def test_a_protocol_only_controller_runs_on_the_command_line(hold, capsys):
