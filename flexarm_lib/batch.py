@@ -541,7 +541,8 @@ def _run_group(cases, built, bar, done):
                             [b[3].max_frequency for b in built])
     lim = np.array([math.inf if c.torque_limit is None else c.torque_limit for c in cases])
     limited = bool(np.isfinite(lim).any())
-    law = _law([b[1] for b in built], cases[0])
+    cm = _scenario_models(cases[0].parameters, cases[0].plant_modes)[1]   # shared by the group
+    law = _law([b[1] for b in built], cm)
     diverged = np.zeros(nc, dtype=bool)
     buf_w = np.empty((_CHUNK, nc, nw))               # [x; z; u; d_est] at the samples
     sensors = [c.sensor_chain() for c in cases] if cases[0].sensors is not None else None
@@ -553,7 +554,7 @@ def _run_group(cases, built, bar, done):
         while k < Nmax:
             na = int(np.sum(counts > k))
             if na != law.n_cases:
-                _restrict(law, cases[0], na)
+                _restrict(law, cm, na)
             seg_end = int(counts[na - 1])
             Pa, Ga, la = Phi[:na], Gam[:na], lim[:na]
             while k < seg_end:
@@ -666,21 +667,20 @@ class CaseByCase:
         return np.array([float(c.d_est) for c in self.cases])
 
 
-def _law(controllers, case):
+def _law(controllers, cm):
     """One object stepping every case of a group: the stacked law of a ``vectorised`` class
-    (:func:`~flexarm_lib.controllers.stacked`), else the cases one by one."""
-    cls = type(controllers[0])
-    if not cls.vectorised:
+    (:func:`~flexarm_lib.controllers.stacked`, on the group's control model ``cm``), else the
+    cases one by one."""
+    if not type(controllers[0]).vectorised:
         return CaseByCase(controllers)
-    _, cm = _scenario_models(case.parameters, case.plant_modes)
     return stacked(controllers, cm)
 
 
-def _restrict(law, case, n: int) -> None:
+def _restrict(law, cm, n: int) -> None:
     if isinstance(law, CaseByCase):
         law.restrict(n)
     else:
-        restrict(law, _scenario_models(case.parameters, case.plant_modes)[1], n)
+        restrict(law, cm, n)
 
 
 #: what numpy says when a law branches on an array (``if s > 0``) or hands one to ``math``

@@ -160,6 +160,8 @@ class SimulationResult:
     ``d`` (true disturbance) [N m], ``d_est`` (held estimate) [N m], ``s`` (surface).
     At the sample instants T_k, k = 0..N-1: ``t_k``, ``x_k``, ``u_k``, ``s_k``, ``d_est_k``,
     ``d_avg_k`` (the estimator's average (13), NaN where there is none), ``d_k`` = d(T_k).
+    ``diverged_at`` [s]: None, or (a run with ``on_divergence="nan"``) the end of the period
+    where the state left :data:`DIVERGENCE_LIMIT`; every sample from that period on is NaN.
     """
 
     t: np.ndarray
