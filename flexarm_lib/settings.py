@@ -39,7 +39,7 @@ import numpy as np
 from ._checks import integer
 from .exceptions import FlexarmError, UnknownSettingError
 
-__all__ = ["KEY", "ControllerError", "SettingsError", "IgnoredSettingError", "ControllerSettings",
+__all__ = ["ControllerError", "SettingsError", "IgnoredSettingError", "ControllerSettings",
            "setting", "declared", "setting_fields", "setting_names", "validate_settings",
            "settings_from", "structure_key", "stack_settings", "take_settings", "take_value",
            "value_key"]
