@@ -14,7 +14,7 @@ from . import (
     batch,
     closedloop,
     controllers,
-    defaults,
+    defaults,  # noqa: F401  (a namespace of its own: fl.defaults)
     disturbances,
     errorlaw,
     estimators,

@@ -624,10 +624,11 @@ def map_run(k: float = 0.45, boundary: float = 0.05, amplitude: float = 0.5, tay
     taylor_order = integer("taylor_order", taylor_order, 0, 3)
     controller = choice("controller", controller, CONTROLLERS)
     deltas, freqs = map_grid(n_delta, n_frequency)
-    settings = {"controller": controller, "k": k, "boundary": None if boundary == 0 else boundary}
-    cls = CONTROLLERS[controller]
-    if issubclass(cls, SMCDE):
-        settings["taylor_order"] = int(taylor_order)
+    # the sliders the controller declares a setting for (the others do not apply to it)
+    offered = {"k": k, "boundary": None if boundary == 0 else boundary,
+               "taylor_order": int(taylor_order)}
+    declared = setting_names(CONTROLLERS[controller].Settings)
+    settings = {"controller": controller, **{n: v for n, v in offered.items() if n in declared}}
     return sweep("fig5", deltas, freqs, amplitude=amplitude, x0_q0=0.0, t_final=MAP_T_FINAL,
                  window=MAP_WINDOW, progress=progress, **settings)
 
@@ -764,7 +765,8 @@ class MapExplorer(Explorer):
             if limit is not None:
                 line.set_xdata([limit * 1e3, limit * 1e3])
         law = "sgn" if v["boundary"] == 0 else f"Φ = {v['boundary']:.3g}"
-        order = f", Taylor order {int(v['taylor_order'])}" if issubclass(CONTROLLERS[v["controller"]], SMCDE) else ""
+        order = (f", Taylor order {int(v['taylor_order'])}"
+                 if "taylor_order" in setting_names(CONTROLLERS[v["controller"]].Settings) else "")
         text = (f"{v['controller']}: k = {v['k']:.3g} N m, {law}{order}, "
                 f"d = {v['amplitude']:.3g} sin(2π f t) N m; {int(result.diverged.sum())} of "
                 f"{result.diverged.size} cases diverged (grey)")
