@@ -17,6 +17,7 @@ import ipywidgets as W
 import matplotlib.pyplot as plt
 import numpy as np
 
+from . import defaults
 from ._checks import choice, finite_number, instance, integer
 from .controllers import CONTROLLERS
 from .estimators import DEFAULT_BANDWIDTH
@@ -565,7 +566,8 @@ class EstimatorExplorer(DeltaFrequencyExplorer):
 
 
 #: the live map's settings and their defaults (Fig. 5's gains and disturbance amplitude)
-MAP_DEFAULTS = {"k": 0.45, "boundary": 0.05, "amplitude": 0.5, "taylor_order": 1,
+MAP_DEFAULTS = {"k": defaults.SWITCHING_GAIN, "boundary": defaults.BOUNDARY, "amplitude": 0.5,
+                "taylor_order": defaults.TAYLOR_ORDER,
                 "controller": "SMCDE"}
 #: the live map's grid: delta [s] and frequency [Hz] ranges, as the maps of notebook 05
 MAP_DELTA_RANGE = (1e-4, 2e-2)
@@ -591,7 +593,8 @@ def map_grid(n_delta: int = 16, n_frequency: int = 16) -> tuple[np.ndarray, np.n
     return (np.geomspace(*MAP_DELTA_RANGE, n_delta), np.geomspace(*MAP_FREQUENCY_RANGE, n_frequency))
 
 
-def map_run(k: float = 0.45, boundary: float = 0.05, amplitude: float = 0.5, taylor_order: int = 1,
+def map_run(k: float = defaults.SWITCHING_GAIN, boundary: float = defaults.BOUNDARY,
+            amplitude: float = 0.5, taylor_order: int = defaults.TAYLOR_ORDER,
             controller: str = "SMCDE", n_delta: int = 16, n_frequency: int = 16, progress=False):
     """The sweep behind :class:`MapExplorer`: Fig. 5's arm at rest on its target under
     ``amplitude sin(2 pi f t)``, 2 s per case, metrics over 1-2 s, on :func:`map_grid`.
