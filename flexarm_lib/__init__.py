@@ -12,7 +12,9 @@ from . import (
     animation,
     audit,
     batch,
+    closedloop,
     controllers,
+    defaults,  # noqa: F401  (a namespace of its own: fl.defaults)
     disturbances,
     errorlaw,
     estimators,
@@ -25,16 +27,19 @@ from . import (
     scenarios,
     scoreboard,
     sensors,
+    settings,
     simulator,
 )
 
 #: The modules whose public names (each module's ``__all__``) make up the package namespace, in
 #: the order of the data flow. The others stay namespaces of their own: ``fl.scoreboard`` (its
-#: names are generic: ``ROWS``, ``markdown``), and ``flexarm_lib.plots``, ``.widgets``,
+#: names are generic: ``ROWS``, ``markdown``), ``fl.defaults`` (the paper's constants:
+#: ``DELTA``, ``BOUNDARY`` ...), and ``flexarm_lib.plots``, ``.widgets``,
 #: ``.exercises`` and ``.progress``, which a notebook imports by name (plots and widgets load
 #: matplotlib's course style and ipywidgets, which a script or the batch does not need).
-GATHERED = (exceptions, parameters, modes, audit, models, controllers, disturbances, simulator,
-            metrics, scenarios, batch, errorlaw, estimators, sensors, loop, animation)
+GATHERED = (exceptions, parameters, modes, audit, models, settings, controllers, disturbances,
+            closedloop, simulator, metrics, scenarios, batch, errorlaw, estimators, sensors, loop,
+            animation)
 
 
 def _namespace(modules) -> dict:

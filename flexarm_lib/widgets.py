@@ -17,15 +17,17 @@ import ipywidgets as W
 import matplotlib.pyplot as plt
 import numpy as np
 
+from . import defaults
 from ._checks import choice, finite_number, instance, integer
-from .controllers import CONTROLLERS, SMCDE
-from .estimators import DEFAULT_BANDWIDTH, ESTIMATORS
+from .controllers import CONTROLLERS
+from .estimators import DEFAULT_BANDWIDTH
 from .exceptions import FlexarmError, UnknownSettingError
 from .metrics import validity_warnings
 from .modes import hub_beam_modes
 from .parameters import ArmParameters
 from .plots import plot_run, style
 from .scenarios import operating_points
+from .settings import setting_names
 
 __all__ = ["EstimatorExplorer", "NOT_RUNNING", "ExplorerWidget", "Explorer", "hub_inertia_view",
            "HubInertiaExplorer", "EXPLORER_DEFAULTS", "EXPLORER_T_FINAL",
@@ -355,10 +357,16 @@ def explorer_run(delta_ms: float = 1.0, frequency_hz: float = 4.15, amplitude: f
     delta = delta_ms * 1e-3
     n = int(EXPLORER_T_FINAL / delta)
     substeps = int(max(1, min(10, 8000 // n)))
+    # the sliders a controller declares a setting for (the others do not apply to it)
+    offered = {"delta": delta, "taylor_order": int(taylor_order),
+               "boundary": None if boundary == 0 else float(boundary),
+               "estimator_bandwidth": estimator_bandwidth}
+    declared = setting_names(CONTROLLERS[controller].Settings)
+    settings = {k: v for k, v in offered.items()
+                if k in declared and not (k == "estimator_bandwidth" and v is None)}
     result = run_scenario(
-        "fig5", substeps=substeps, controller=controller, delta=delta,
-        taylor_order=int(taylor_order), boundary=None if boundary == 0 else float(boundary),
-        x0_q0=0.0, t_final=EXPLORER_T_FINAL, window=EXPLORER_WINDOW, estimator_bandwidth=estimator_bandwidth,
+        "fig5", substeps=substeps, controller=controller, x0_q0=0.0, t_final=EXPLORER_T_FINAL,
+        window=EXPLORER_WINDOW, **settings,
         disturbance={"kind": "sine", "amplitude": float(amplitude), "frequency_hz": float(frequency_hz)})
     return result, result.metrics(window=EXPLORER_WINDOW)
 
@@ -392,13 +400,16 @@ def explorer_title(values: dict) -> str:
     """The figure title, with the values as the sliders show them (3 significant digits)."""
     law = "sgn" if values["boundary"] == 0 else f"sat(s/{values['boundary']:.3g})"
     cls = CONTROLLERS.get(values["controller"])
-    est = f", Taylor order {int(values['taylor_order'])}" if cls is not None and \
-        issubclass(cls, SMCDE) else ""
-    if cls is not None and cls.__name__ in ESTIMATORS and not issubclass(cls, SMCDE):
+    # what the controller declares is what its run used (explorer_run passes it nothing else)
+    declared = setting_names(cls.Settings) if cls is not None else {"k": "k", "boundary": "boundary"}
+    est = f", Taylor order {int(values['taylor_order'])}" if "taylor_order" in declared else ""
+    if "estimator_bandwidth" in declared:
         est = f", ω_b = {values.get('estimator_bandwidth') or DEFAULT_BANDWIDTH:.3g} rad/s"
     from .scenarios import get_scenario
-    k = get_scenario("fig5").k
-    return (f"{values['controller']}: k = {k:g} N m, {law}, δ = {values['delta_ms']:.3g} ms{est}\n"
+    parts = [f"k = {get_scenario('fig5').k:g} N m"] if "k" in declared else []
+    parts += [law] if "boundary" in declared else []
+    parts.append(f"δ = {values['delta_ms']:.3g} ms")
+    return (f"{values['controller']}: {', '.join(parts)}{est}\n"
             f"d = {values['amplitude']:.3g} sin(2π {values['frequency_hz']:.3g} t) N m")
 
 
@@ -555,7 +566,8 @@ class EstimatorExplorer(DeltaFrequencyExplorer):
 
 
 #: the live map's settings and their defaults (Fig. 5's gains and disturbance amplitude)
-MAP_DEFAULTS = {"k": 0.45, "boundary": 0.05, "amplitude": 0.5, "taylor_order": 1,
+MAP_DEFAULTS = {"k": defaults.SWITCHING_GAIN, "boundary": defaults.BOUNDARY, "amplitude": 0.5,
+                "taylor_order": defaults.TAYLOR_ORDER,
                 "controller": "SMCDE"}
 #: the live map's grid: delta [s] and frequency [Hz] ranges, as the maps of notebook 05
 MAP_DELTA_RANGE = (1e-4, 2e-2)
@@ -581,7 +593,8 @@ def map_grid(n_delta: int = 16, n_frequency: int = 16) -> tuple[np.ndarray, np.n
     return (np.geomspace(*MAP_DELTA_RANGE, n_delta), np.geomspace(*MAP_FREQUENCY_RANGE, n_frequency))
 
 
-def map_run(k: float = 0.45, boundary: float = 0.05, amplitude: float = 0.5, taylor_order: int = 1,
+def map_run(k: float = defaults.SWITCHING_GAIN, boundary: float = defaults.BOUNDARY,
+            amplitude: float = 0.5, taylor_order: int = defaults.TAYLOR_ORDER,
             controller: str = "SMCDE", n_delta: int = 16, n_frequency: int = 16, progress=False):
     """The sweep behind :class:`MapExplorer`: Fig. 5's arm at rest on its target under
     ``amplitude sin(2 pi f t)``, 2 s per case, metrics over 1-2 s, on :func:`map_grid`.
@@ -614,10 +627,11 @@ def map_run(k: float = 0.45, boundary: float = 0.05, amplitude: float = 0.5, tay
     taylor_order = integer("taylor_order", taylor_order, 0, 3)
     controller = choice("controller", controller, CONTROLLERS)
     deltas, freqs = map_grid(n_delta, n_frequency)
-    settings = {"controller": controller, "k": k, "boundary": None if boundary == 0 else boundary}
-    cls = CONTROLLERS[controller]
-    if issubclass(cls, SMCDE):
-        settings["taylor_order"] = int(taylor_order)
+    # the sliders the controller declares a setting for (the others do not apply to it)
+    offered = {"k": k, "boundary": None if boundary == 0 else boundary,
+               "taylor_order": int(taylor_order)}
+    declared = setting_names(CONTROLLERS[controller].Settings)
+    settings = {"controller": controller, **{n: v for n, v in offered.items() if n in declared}}
     return sweep("fig5", deltas, freqs, amplitude=amplitude, x0_q0=0.0, t_final=MAP_T_FINAL,
                  window=MAP_WINDOW, progress=progress, **settings)
 
@@ -754,7 +768,8 @@ class MapExplorer(Explorer):
             if limit is not None:
                 line.set_xdata([limit * 1e3, limit * 1e3])
         law = "sgn" if v["boundary"] == 0 else f"Φ = {v['boundary']:.3g}"
-        order = f", Taylor order {int(v['taylor_order'])}" if issubclass(CONTROLLERS[v["controller"]], SMCDE) else ""
+        order = (f", Taylor order {int(v['taylor_order'])}"
+                 if "taylor_order" in setting_names(CONTROLLERS[v["controller"]].Settings) else "")
         text = (f"{v['controller']}: k = {v['k']:.3g} N m, {law}{order}, "
                 f"d = {v['amplitude']:.3g} sin(2π f t) N m; {int(result.diverged.sum())} of "
                 f"{result.diverged.size} cases diverged (grey)")

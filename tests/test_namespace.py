@@ -34,7 +34,7 @@ BEFORE = [
 ]
 #: public modules that stay namespaces of their own (fl.scoreboard, flexarm_lib.plots, ...),
 #: named here so that a new module has to be gathered or listed on purpose
-OWN_NAMESPACE = {"scoreboard", "plots", "widgets", "exercises", "progress"}
+OWN_NAMESPACE = {"scoreboard", "plots", "widgets", "exercises", "progress", "defaults"}
 PUBLIC = sorted(m.name for m in pkgutil.iter_modules(fl.__path__) if not m.name.startswith("_"))
 
 
