@@ -12,6 +12,9 @@ export MPLBACKEND := Agg
 # nbval on the notebooks against their stored outputs (every environment runs the same check)
 NBVAL_COMMON = -q --nbval --nbval-current-env -p no:cacheprovider notebooks
 NBVAL_ARGS = $(NBVAL_COMMON) --nbval-sanitize-with tests/nbval_sanitize.cfg
+# the course notebooks: NN_name and the second part NNb_name of a split one (tools/nbrules.py's
+# NOTEBOOK_GLOB, which tests/test_course_structure.py holds equal to this)
+NOTEBOOK_GLOB := [0-9][0-9]*_*.ipynb
 
 .PHONY: setup lab test unit lint nbval notebooks bench app clean lock lock-course test-oldest site slides handout \
 	test-binder test-install assignments test-assignments
@@ -133,8 +136,8 @@ notebooks: $(STAMP)
 		../$(BIN)/jupyter nbconvert --to notebook --execute --inplace \
 		--ExecutePreprocessor.store_widget_state=False "$$nb" || exit 1; done
 	$(BIN)/python tools/tidy_notebooks.py notebooks/*.ipynb
-	$(BIN)/python tools/folding.py notebooks/[0-9][0-9]_*.ipynb
-	$(BIN)/python tools/slides.py notebooks/[0-9][0-9]_*.ipynb
+	$(BIN)/python tools/folding.py notebooks/$(NOTEBOOK_GLOB)
+	$(BIN)/python tools/slides.py notebooks/$(NOTEBOOK_GLOB)
 
 ## Speed ratios against baselines (see benchmarks/bench.py; --full for all 1024 single runs).
 bench: $(STAMP)

@@ -6,6 +6,8 @@ chapters:
   - file: notebooks/02_reduced_model
   - file: notebooks/03_sliding_mode_control
   - file: notebooks/04_disturbance_estimator
+  - file: notebooks/04b_smcde_in_action
   - file: notebooks/05_delta_and_frequency
   - file: notebooks/06_beyond_the_paper
+  - file: notebooks/06b_steps_and_torque_limits
   - file: notebooks/07_successors_and_robustness

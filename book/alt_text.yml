@@ -162,6 +162,8 @@
     chattering in N m/s. Both grow with the noise. SMCDE order 0 and SMCPE lie on top of each
     other in both panels (0.02 to 0.065 N m; 57 to 150 N m/s); order 1 is about two to three
     times higher (0.055 to 0.16 N m; 140 to 330 N m/s).
+
+06b_steps_and_torque_limits:
   dc462870: >-
     Staircase plot of the disturbance estimate in N m from 0.995 to 1.012 s, for a 0.3 N m step
     disturbance at 1.0005 s (dotted), for Taylor orders 0, 1 and 2 and for order 2 with a jump

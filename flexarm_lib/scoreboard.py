@@ -8,10 +8,11 @@ from __future__ import annotations
 
 __all__ = ["NOTEBOOKS", "ROWS", "markdown"]
 
-#: notebook number -> file name
+#: notebook number -> file name (``04b`` is the second part of notebook 04, and so on)
 NOTEBOOKS = {"00": "00_the_paper", "01": "01_beam_modes", "02": "02_reduced_model",
              "03": "03_sliding_mode_control", "04": "04_disturbance_estimator",
-             "05": "05_delta_and_frequency", "06": "06_beyond_the_paper",
+             "04b": "04b_smcde_in_action", "05": "05_delta_and_frequency",
+             "06": "06_beyond_the_paper", "06b": "06b_steps_and_torque_limits",
              "07": "07_successors_and_robustness"}
 
 INTRO = ("Every claim of the paper, tested in an ideal simulation of the calibrated arm (three-mode "
@@ -34,10 +35,10 @@ ROWS = (
      [("04", "section 4.6")]),
     ("the estimate follows the disturbance",
      "**confirmed**: the error is a small fraction of the amplitude",
-     [("04", "section 4.7")]),
+     [("04b", "section 4.7")]),
     ("the estimation error grows with the frequency, because of the sampling time",
      "**confirmed and made precise**: it is a function of omega delta alone",
-     [("04", "4.7"), ("05", "5.2")]),
+     [("04b", "4.7"), ("05", "5.2")]),
     ("one flexible mode is enough for the control model",
      "**confirmed only when** the controller puts little into the second mode's band; mode 2 "
      "is what remains once mode 1 is damped",
@@ -49,7 +50,7 @@ ROWS = (
      [("06", "section 6.4")]),
     ("(future work) step disturbances",
      "**open in the paper**: the extrapolation overshoots at a step; a jump guard fixes it",
-     [("06", "section 6.5")]),
+     [("06b", "section 6.5")]),
     ("the scheme works on the rig's sensors (encoder, filtered root strain)",
      "**confirmed, with a state estimate the paper does not describe**: a Kalman filter that "
      "models the analog filter, a disturbance state and mode 2; with 4096 counts/rev and a "

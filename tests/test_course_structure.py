@@ -11,7 +11,10 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+sys.path.insert(0, str(ROOT / "tools"))
+from nbrules import NOTEBOOK_GLOB, course_notebooks  # noqa: E402
+
+NOTEBOOKS = course_notebooks(ROOT / "notebooks")
 KINDS = ("derive", "predict then run", "implement and check", "explore")
 EXERCISE = re.compile(r"^#+\s*Exercise (\d+)\.(\d+) \(([a-z ]+)\)", re.M)
 
@@ -24,10 +27,40 @@ def source(cell):
     return "".join(cell["source"])
 
 
+def _first_part(path):
+    """The first part of a split notebook's second part (04b_x -> 04_...), None for a first part."""
+    if path.name[2] == "_":
+        return None
+    return next(p for p in NOTEBOOKS if p.name.startswith(path.name[:2] + "_"))
+
+
 def test_the_course_has_its_notebooks():
-    names = [p.name[:2] for p in NOTEBOOKS]
+    names = [p.name[:2] for p in NOTEBOOKS if p.name[2] == "_"]
     assert names == [f"{i:02d}" for i in range(len(names))], names
-    assert len(NOTEBOOKS) >= 7
+    assert len(names) >= 7
+    # a notebook split in two: NN_name (first part) and NNb_name right after it (the guide)
+    for i, path in enumerate(NOTEBOOKS):
+        if path.name[2] != "_":
+            assert re.fullmatch(r"\d\db_[a-z0-9_]+\.ipynb", path.name), path.name
+            assert NOTEBOOKS[i - 1].name.startswith(path.name[:2] + "_"), path.name
+
+
+def test_the_notebook_glob_finds_second_parts(tmp_path):
+    for name in ("04_a.ipynb", "04b_b.ipynb", "05_c.ipynb", "10_d.ipynb", "explorer.ipynb", "4_x.ipynb",
+                 "04_a.md"):
+        (tmp_path / name).write_text("{}")
+    assert [p.name for p in course_notebooks(tmp_path)] == ["04_a.ipynb", "04b_b.ipynb", "05_c.ipynb", "10_d.ipynb"]
+
+
+def test_one_notebook_glob_for_tools_tests_and_makefile():
+    """tools/nbrules.py's NOTEBOOK_GLOB is the only glob of the course notebooks: the Makefile
+    defines the same one, and no tool or test keeps the old one that misses the NNb_ parts."""
+    make = (ROOT / "Makefile").read_text(encoding="utf-8")
+    assert re.search(r"^NOTEBOOK_GLOB\s*:?=\s*(\S+)\s*$", make, re.M).group(1) == NOTEBOOK_GLOB
+    old = "[0-9][0-9]" + "_*.ipynb"                  # built here so this file does not match itself
+    users = [p for p in [ROOT / "Makefile", *(ROOT / "tools").glob("*.py"), *(ROOT / "tests").glob("*.py")]
+             if old in p.read_text(encoding="utf-8")]
+    assert users == []
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
@@ -42,6 +75,10 @@ def test_opening_cell(path):
     assert re.search(r"\*\*Time:\*\* about \d+ minutes", text)
     if not path.name.startswith("00"):
         assert "00_the_paper.ipynb" in text, "link the paper's notebook"
+    first = _first_part(path)
+    if first is not None:
+        prerequisites = text.split("**Prerequisites:**")[1].split("\n\n")[0]
+        assert f"({first.name})" in prerequisites, "a second part lists its first part as a prerequisite"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
@@ -50,17 +87,29 @@ def test_takeaways_at_the_end(path):
     assert any("## Key takeaways" in m for m in md[-2:]), "a 'Key takeaways' cell closes the notebook"
 
 
+def _exercise_headings(path):
+    """The markdown of the notebook in order (code cells stand as a marker between them) and its
+    exercise headings."""
+    text = "\n".join(source(c) if c["cell_type"] == "markdown" else "<code cell>" for c in cells(path))
+    return text, list(EXERCISE.finditer(text))
+
+
 @pytest.mark.parametrize("path", [p for p in NOTEBOOKS if not p.name.startswith("00")],
                          ids=lambda p: p.name)
 def test_exercises_numbered_with_solutions(path):
     number = int(path.name[:2])
-    # the markdown of the notebook in order; code cells stand as a marker between them
-    text = "\n".join(source(c) if c["cell_type"] == "markdown" else "<code cell>" for c in cells(path))
-    found = list(EXERCISE.finditer(text))
-    assert len(found) >= 4, f"{len(found)} exercises"
+    text, found = _exercise_headings(path)
+    assert found, "every part has exercises"
     assert all(int(m.group(1)) == number for m in found), [m.group(0) for m in found]
-    assert [int(m.group(2)) for m in found] == list(range(1, len(found) + 1)), "numbered 1, 2, 3, ... in order"
-    kinds = {m.group(3) for m in found}
+    # the numbering runs on across the parts of a split notebook (4.1-4.3 in 04, 4.4-4.5 in 04b),
+    # and the parts together have at least four exercises of three kinds
+    parts = [p for p in NOTEBOOKS if p.name[:2] == path.name[:2]]
+    before = sum(len(_exercise_headings(p)[1]) for p in parts[:parts.index(path)])
+    assert [int(m.group(2)) for m in found] == list(range(before + 1, before + len(found) + 1)), \
+        "numbered 1, 2, 3, ... in order"
+    everything = [m for p in parts for m in _exercise_headings(p)[1]]
+    assert len(everything) >= 4, f"{len(everything)} exercises"
+    kinds = {m.group(3) for m in everything}
     assert kinds <= set(KINDS), kinds - set(KINDS)
     assert len(kinds) >= 3, f"only {kinds}"
     # each exercise is followed, before the next one, by a <details> solution
@@ -285,3 +334,10 @@ def test_live_slideshow_check_finds_a_missing_set_up(tmp_path):
                                           code("print(x, np.e)", "-")]}))
     with pytest.raises(AssertionError, match="cell 1: np"):
         test_live_slideshow_needs_no_skipped_cell(path)
+
+
+def test_the_book_lists_every_notebook_in_order():
+    """The site's table of contents (book/_toc.yml) has every course notebook, in course order."""
+    import yaml
+    toc = yaml.safe_load((ROOT / "book" / "_toc.yml").read_text(encoding="utf-8"))
+    assert [ch["file"] for ch in toc["chapters"]] == [f"notebooks/{p.stem}" for p in NOTEBOOKS]

@@ -37,3 +37,14 @@ def test_every_notebook_with_a_verdict_is_on_the_scoreboard():
     assert {"02", "03", "04", "05", "06", "07"} <= named
     for nb in named:
         assert (ROOT / "notebooks" / f"{fl.scoreboard.NOTEBOOKS[nb]}.ipynb").exists()
+
+
+def test_every_place_names_a_section_of_that_notebook():
+    """A row's "04b, section 4.7" is a section heading of that notebook (a split or a renumbering
+    that leaves a row pointing at the wrong part fails here)."""
+    for claim, _, places in fl.scoreboard.ROWS:
+        for nb, section in places:
+            number = section.removeprefix("section").strip()
+            cells = json.loads((ROOT / "notebooks" / f"{fl.scoreboard.NOTEBOOKS[nb]}.ipynb").read_text())["cells"]
+            text = "\n".join("".join(c["source"]) for c in cells if c["cell_type"] == "markdown")
+            assert not number or re.search(rf"^#+ {re.escape(number)} ", text, re.M), (claim, nb, section)

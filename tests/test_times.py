@@ -6,12 +6,16 @@ The estimate: about 80 words of markdown a minute, 1.5 minutes per code cell a s
 explore 10 minutes; rounded to 5 minutes."""
 import json
 import re
+import sys
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+sys.path.insert(0, str(ROOT / "tools"))
+from nbrules import course_notebooks  # noqa: E402
+
+NOTEBOOKS = course_notebooks(ROOT / "notebooks")
 KINDS = {"derive": 10, "predict": 5, "implement": 15, "explore": 10}
 LIMIT = 100
 

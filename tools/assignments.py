@@ -36,10 +36,11 @@ import sys
 from pathlib import Path
 
 from folding import EXERCISE  # the exercise heading, one pattern for the tools
+from nbrules import course_notebooks
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "out" / "assignments"
-NOTEBOOKS = [p for p in sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")) if not p.name.startswith("00")]
+NOTEBOOKS = [p for p in course_notebooks(ROOT / "notebooks") if not p.name.startswith("00")]
 DETAILS = re.compile(r"<details>\s*<summary>.*?</summary>(.*?)</details>", re.S)
 STUB = "# your code here"
 CHECK = re.compile(r"^exercises\.(check_\w+)\((\w+)\)\s*$", re.M)

@@ -1,7 +1,7 @@
 """Fold the answer of every "predict then run" exercise until the student asks for it.
 
-    python tools/folding.py notebooks/[0-9][0-9]_*.ipynb           # writes the metadata
-    python tools/folding.py --check notebooks/[0-9][0-9]_*.ipynb   # fails if a notebook differs
+    python tools/folding.py notebooks/[0-9][0-9]*_*.ipynb           # writes the metadata
+    python tools/folding.py --check notebooks/[0-9][0-9]*_*.ipynb   # fails if a notebook differs
 
 A predict exercise is found by its heading (``### Exercise N.M (predict then run)``); its answer
 is the first code cell after the heading: the cell whose output the student is asked to

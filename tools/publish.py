@@ -27,11 +27,12 @@ from urllib.parse import urlencode
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))
 import alt_text  # noqa: E402
+from nbrules import course_notebooks  # noqa: E402
 
 BOOK = ROOT / "book"
 NODE = BOOK / "node_modules"
 OUT = ROOT / "out"
-NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+NOTEBOOKS = course_notebooks(ROOT / "notebooks")
 CHROMIUM = os.environ.get("CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
 
 
@@ -72,7 +73,7 @@ def _size(path: Path) -> str:
 #: markup of the theme (sphinx-book-theme 1.3, pydata-sphinx-theme) and myst-nb that axe-core
 #: reports as serious (label-content-name-mismatch: a button's aria-label that does not contain
 #: its visible text, so a speech-input user saying "Search Ctrl K" or "Show code cell source"
-#: misses it), and a label the stored animation output of notebook 06 lacks (made before
+#: misses it), and a label the stored animation output of notebook 06b lacks (made before
 #: flexarm_lib.animation labelled its slider). Each fix lets the visible text name the control.
 ACCESSIBILITY_FIXES = (
     (r'(<button class="btn search-button-field search-button__button[^"]*"[^>]*?) aria-label="Search"', r"\1"),

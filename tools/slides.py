@@ -1,7 +1,7 @@
 """Slide metadata for the course notebooks (``slideshow.slide_type``), from their structure.
 
-    python tools/slides.py notebooks/[0-9][0-9]_*.ipynb           # writes the metadata
-    python tools/slides.py --check notebooks/[0-9][0-9]_*.ipynb   # fails if a notebook differs
+    python tools/slides.py notebooks/[0-9][0-9]*_*.ipynb           # writes the metadata
+    python tools/slides.py --check notebooks/[0-9][0-9]*_*.ipynb   # fails if a notebook differs
 
 One rule set, so every deck has the same shape and a lecturer can still edit a cell's type by
 hand in JupyterLab (Property Inspector) afterwards:

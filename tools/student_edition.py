@@ -21,7 +21,10 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+sys.path.insert(0, str(ROOT / "tools"))
+from nbrules import course_notebooks  # noqa: E402
+
+NOTEBOOKS = course_notebooks(ROOT / "notebooks")
 README = """# The course, students' edition
 
 These notebooks are the course with no output: run each cell (Shift+Enter) from the top, and
