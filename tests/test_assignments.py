@@ -138,7 +138,10 @@ def test_autograde_full_marks_for_the_solutions_zero_for_the_stubs(course):
     scores = assignments.autograde(course)
     for path in assignments.NOTEBOOKS:
         got, top = scores[("instructor", path.stem)]
-        assert top > 0 and got == top, path.stem
+        # a part of a split notebook may have no implement exercise (06b: one explore exercise,
+        # graded by hand): then nothing is autograded
+        implement = any(ex["kind"] == "implement and check" for ex in assignments._exercises(_cells(path)))
+        assert (top > 0) == implement and got == top, path.stem
         assert scores[("untouched", path.stem)] == (0, top), path.stem
         release = {c["metadata"]["nbgrader"]["grade_id"]: _text(c) for c in _release(course, path)
                    if "nbgrader" in c["metadata"]}

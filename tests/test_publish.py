@@ -200,8 +200,8 @@ def test_landing_page_reaches_every_notebook(built, page):
 
 
 def test_the_animation_plays_without_a_kernel(built, page):
-    """Notebook 06's canvas animation runs on the static page: two frames apart differ."""
-    _open(page, built["site"] / "notebooks" / "06_beyond_the_paper.html")
+    """Notebook 06b's canvas animation runs on the static page: two frames apart differ."""
+    _open(page, built["site"] / "notebooks" / "06b_steps_and_torque_limits.html")
     canvas = page.locator("main canvas").first
     canvas.scroll_into_view_if_needed()
     first = canvas.evaluate("c => c.toDataURL()")
