@@ -175,9 +175,11 @@
     Three maps of the estimate's overshoot divided by the step size for a 0.3 N m step, over
     delta of 0.5, 1, 2 and 4 ms (horizontal) and Taylor order 0 to 3 (vertical), with the value
     written in each cell, on a linear scale from 0 to 3. Left, step at 1 s (on a sample instant),
-    no guard: no overshoot for orders 0 to 2, and 0.67 for order 3 at every delta. Middle, step
-    at 1.0003 s (between samples), no guard: none except order 3 at 2 and 4 ms (0.07 and 0.37).
-    Right, step at 1.0003 s with a 0.05 N m guard: no overshoot anywhere.
+    no guard: order n overshoots by n steps at every delta (0, 1, 2 and 3). Middle, step at
+    1.0003 s (between samples), no guard: none for order 0, and for orders 1 to 3 a fraction
+    of the step that changes with delta, from 0.4 (order 1 at 1 ms) to 2.7 (order 3 at 4 ms).
+    Right, step at 1.0003 s with a 0.05 N m guard: no overshoot at 0.5 and 1 ms, and what the
+    guard misses at 2 and 4 ms, at most 0.15 (orders 1 and 3 at 2 ms).
 
 07_successors_and_robustness:
   d4ea26b7: >-

@@ -455,7 +455,7 @@ def _run_group(cases, built, bar, done):
     C_vib = C_tip.copy()
     C_vib[0] -= plant.params.length
     nw = na_ + 2
-    rows = None
+    rows = np.empty((nc, 4, nw))     # per case: the surface c and the disturbance's h may differ
     Q = np.empty((nc, 4, nw, nw))
     gramians: dict = {}
     memo: dict = {}          # cases that share delta and exosystem share their exponentials
@@ -465,11 +465,11 @@ def _run_group(cases, built, bar, done):
         if zkey not in memo:
             memo[zkey] = zoh(M, B_aug, d)
         Phi[i], Gam[i] = memo[zkey]
-        Mw, rows = held_system(plant.A, plant.B, np.asarray(ctl.surface.c, dtype=float), C_vib,
-                               C_tip, dist.generator(), dist.output())
+        Mw, rows[i] = held_system(plant.A, plant.B, np.asarray(ctl.surface.c, dtype=float), C_vib,
+                                  C_tip, dist.generator(), dist.output())
         key = (d, tuple(ctl.surface.c), dist.generator().tobytes(), dist.output().tobytes())
         if key not in gramians:                      # cases that differ only in the law share it
-            gramians[key] = period_gramians(Mw, rows, d)
+            gramians[key] = period_gramians(Mw, rows[i], d)
         Q[i] = gramians[key]
         if i % 64 == 63:
             bar.update(done + i + 1)
@@ -484,7 +484,7 @@ def _run_group(cases, built, bar, done):
                                  f"the batch integrates one step per period: run it with simulate()")
             seen.add(k)
             post.setdefault(k, []).append((i, _expm_column(M, d - tau, n + col)))
-            corr.setdefault(k, []).append((i, *step_correction(Mw, rows, d, [(tau, n + col)])))
+            corr.setdefault(k, []).append((i, *step_correction(Mw, rows[i], d, [(tau, n + col)])))
     pre = {k: (np.array([i for i, _ in v]), np.array([n + c for _, c in v])) for k, v in pre.items()}
     post = {k: (np.array([i for i, _ in v]), np.array([j for _, j in v])) for k, v in post.items()}
     corr = {k: (np.array([e[0] for e in v]), np.array([e[1] for e in v]),

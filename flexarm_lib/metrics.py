@@ -249,8 +249,10 @@ class WindowAccumulator:
 
     Parameters
     ----------
-    rows : (4, nw)
-        Output rows of :func:`held_system` (v, y, s, d - d_est) on w = [x; z; u; d_est].
+    rows : (4, nw) or (cases, 4, nw)
+        Output rows of :func:`held_system` (v, y, s, d - d_est) on w = [x; z; u; d_est], one
+        set for every case or one per case (a batch whose cases differ in the surface c or in
+        the disturbance's output h, e.g. a step's amplitude).
     Q : (cases, 4, nw, nw) or None
         :func:`period_gramians` per case over delta; None: the continuous metrics are given
         later with :meth:`set_continuous` (a disturbance without exosystem).
@@ -278,7 +280,7 @@ class WindowAccumulator:
         self.delta = np.asarray(delta, dtype=float)
         self.length, self.band = float(length), float(band)
         self.max_frequency = np.asarray(max_frequency, dtype=float)
-        self.iu = rows.shape[1] - 2
+        self.iu = rows.shape[-1] - 2
         self.sums = {name: np.zeros(nc) for name in
                      ("int0", "int1", "int2", "int3", "sq0", "sq1", "sq2", "sq3", "u2", "tv")}
         self.peaks = np.zeros((3, nc))
@@ -293,7 +295,10 @@ class WindowAccumulator:
         instants, shape (L, na, nw)."""
         L, na, _ = bw.shape
         kk = (k0 + np.arange(L))[:, None]
-        y = bw @ self.rows.T                                  # (L, na, 4): v, tip, s, e
+        if self.rows.ndim == 2:                               # (L, na, 4): v, tip, s, e
+            y = bw @ self.rows.T
+        else:                                                 # each case with its own rows
+            y = np.matmul(bw.transpose(1, 0, 2), self.rows[:na].transpose(0, 2, 1)).transpose(1, 0, 2)
         vib, tip, e = y[:, :, 0], y[:, :, 1], y[:, :, 3]
         bu, bde = bw[:, :, self.iu], bw[:, :, self.iu + 1]
         # over the whole run: settling and the small-deflection flag

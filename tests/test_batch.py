@@ -322,3 +322,22 @@ def test_batches_flag_cases_beyond_small_deflection():
                             disturbance={"kind": "sine", "amplitude": a, "frequency_hz": 4.15})
         assert bool(res.beyond_small_deflection[i]) == fl.metrics.beyond_small_deflection(r)
     assert res.beyond_small_deflection.tolist() == [False, True]
+
+
+@pytest.mark.parametrize("grid", [
+    {"amplitude": [0.1, 0.3, 1.0], "taylor_order": [1, 3]},
+    {"c": [(1.0, 0.8931, 1.0, 1.0), (2.0, 0.8931, 2.0, 2.0)]},
+], ids=["step amplitudes", "surfaces"])
+def test_cases_with_their_own_output_rows_equal_single_runs(grid):
+    """Cases that differ in the disturbance's output h (a step's amplitude) or in the surface c
+    each read their own d - d_est and s at the sample instants: the batch once read every case's
+    with the last case's rows (a 0.3 N m step's overshoot 0, against 0.3 in a single run)."""
+    step = {"kind": "step", "amplitude": 0.3, "t_start": 0.6}
+    res = fl.run_batch("fig5", grid, disturbance=step, t_final=T_FINAL, window=WINDOW)
+    for idx in np.ndindex(*res.shape):
+        point = {name: vals[i] for (name, vals), i in zip(res.axes.items(), idx)}
+        if "amplitude" in point:
+            point["disturbance"] = {**step, "amplitude": float(point.pop("amplitude"))}
+        else:
+            point["disturbance"] = step
+        assert_case_equal(res, idx, single_metrics(**point))
