@@ -11,3 +11,9 @@ chapters:
   - file: notebooks/06_beyond_the_paper
   - file: notebooks/06b_steps_and_torque_limits
   - file: notebooks/07_successors_and_robustness
+  - file: notebooks/07b_model_error_and_successors
+  - file: docs/library
+  - file: docs/extending
+  - file: docs/limits
+  - file: docs/teaching
+  - file: docs/maintaining

@@ -181,7 +181,7 @@
     Right, step at 1.0003 s with a 0.05 N m guard: no overshoot at 0.5 and 1 ms, and what the
     guard misses at 2 and 4 ms, at most 0.15 (orders 1 and 3 at 2 ms).
 
-07_successors_and_robustness:
+07b_model_error_and_successors:
   d4ea26b7: >-
     Two tables drawn as colour maps (log colour scale), "SMCDE, paper surface" and "SMCDE,
     designed surface": vibration RMS in mm when the plant's omega_1, I_t or phi_1'(0) (rows) is

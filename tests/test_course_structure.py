@@ -58,9 +58,11 @@ def test_one_notebook_glob_for_tools_tests_and_makefile():
     make = (ROOT / "Makefile").read_text(encoding="utf-8")
     assert re.search(r"^NOTEBOOK_GLOB\s*:?=\s*(\S+)\s*$", make, re.M).group(1) == NOTEBOOK_GLOB
     old = "[0-9][0-9]" + "_*.ipynb"                  # built here so this file does not match itself
-    users = [p for p in [ROOT / "Makefile", *(ROOT / "tools").glob("*.py"), *(ROOT / "tests").glob("*.py")]
-             if old in p.read_text(encoding="utf-8")]
-    assert users == []
+    files = [ROOT / "Makefile", *(ROOT / "tools").glob("*.py"), *(ROOT / "tests").glob("*.py")]
+    assert [p.name for p in files if old in p.read_text(encoding="utf-8")] == []
+    # and no second copy of the glob: only nbrules.py defines it
+    copies = [p.name for p in files if p.suffix == ".py" and f'"{NOTEBOOK_GLOB}"' in p.read_text(encoding="utf-8")]
+    assert copies == ["nbrules.py"], copies
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
