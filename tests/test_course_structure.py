@@ -342,4 +342,5 @@ def test_the_book_lists_every_notebook_in_order():
     """The site's table of contents (book/_toc.yml) has every course notebook, in course order."""
     import yaml
     toc = yaml.safe_load((ROOT / "book" / "_toc.yml").read_text(encoding="utf-8"))
-    assert [ch["file"] for ch in toc["chapters"]] == [f"notebooks/{p.stem}" for p in NOTEBOOKS]
+    listed = [ch["file"] for ch in toc["chapters"] if ch["file"].startswith("notebooks/")]
+    assert listed == [f"notebooks/{p.stem}" for p in NOTEBOOKS]
