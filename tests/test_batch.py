@@ -396,3 +396,22 @@ def test_a_sensors_axis_equals_single_runs_with_those_sensors():
     assert rig["u_rms"][0] == pytest.approx(np.sqrt(np.mean(r.u_k[mk] ** 2)), rel=1e-9)
     with pytest.raises(fl.ScenarioError, match="sensors must be a SensorSpec"):
         fl.run_batch("fig5", {"sensors": ["rig"]}, t_final=0.2, window=(0.1, 0.2))
+
+
+@pytest.mark.parametrize("grid", [
+    {"amplitude": [0.1, 0.3, 1.0], "taylor_order": [1, 3]},
+    {"c": [(1.0, 0.8931, 1.0, 1.0), (2.0, 0.8931, 2.0, 2.0)]},
+], ids=["step amplitudes", "surfaces"])
+def test_cases_with_their_own_output_rows_equal_single_runs(grid):
+    """Cases that differ in the disturbance's output h (a step's amplitude) or in the surface c
+    each read their own d - d_est and s at the sample instants: the batch once read every case's
+    with the last case's rows (a 0.3 N m step's overshoot 0, against 0.3 in a single run)."""
+    step = {"kind": "step", "amplitude": 0.3, "t_start": 0.6}
+    res = fl.run_batch("fig5", grid, disturbance=step, t_final=T_FINAL, window=WINDOW)
+    for idx in np.ndindex(*res.shape):
+        point = {name: vals[i] for (name, vals), i in zip(res.axes.items(), idx)}
+        if "amplitude" in point:
+            point["disturbance"] = {**step, "amplitude": float(point.pop("amplitude"))}
+        else:
+            point["disturbance"] = step
+        assert_case_equal(res, idx, single_metrics(**point))

@@ -21,9 +21,10 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tools"))
+from nbrules import NOTEBOOK_GLOB  # noqa: E402  (the course's one glob of its notebooks)
+
 README = ROOT / "README.md"
-#: the course's notebooks: NN_name.ipynb and the second half of a split one, NNb_name.ipynb
-NOTEBOOK_GLOB = "[0-9][0-9]*_*.ipynb"
 START, END = "<!-- course:start -->", "<!-- course:end -->"
 TIME = re.compile(r"\*\*Time:\*\* about (\d+) minutes")
 EXERCISE = re.compile(r"^### Exercise (\d+\.\d+) \(([^)]*)\):\s*(.+?)\s*$", re.M)
