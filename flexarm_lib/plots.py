@@ -22,7 +22,7 @@ from .parameters import ArmParameters
 __all__ = ["OKABE_ITO", "PALETTE", "LINESTYLES", "MARKERS", "REFERENCE", "style", "course_rc",
            "use_course_style", "plot_characteristic", "plot_mode_shapes", "plot_frequency_vs_hub",
            "plot_flexible_response", "plot_run", "plot_sweep_map", "plot_error_law",
-           "plot_batch"]
+           "plot_batch", "map_axes"]
 
 
 #: Okabe and Ito (2008), *Color Universal Design*: eight colours meant to stay distinct for
@@ -220,11 +220,23 @@ def plot_sweep_map(result, metric: str, ax=None, scale: float = 1.0, label: str 
     if result.diverged.any():
         ax.contourf(d_ms, result.frequency_hz, result.diverged.T.astype(float), levels=[0.5, 1.5],
                     colors="none", hatches=["xx"])
+    if delta_limit is not None:
+        ax.axvline(delta_limit * 1e3, color=PALETTE[1], lw=1.0, ls=":")
+    map_axes(ax, d_ms, result.frequency_hz, marks, nyquist)
+    ax.set_ylabel("f [Hz]")
+    ax.figure.colorbar(mesh, ax=ax, label=label or metric)
+    return ax
+
+
+def map_axes(ax, d_ms, frequency_hz, marks: dict | None = None, nyquist: bool = True):
+    """The frame of a (delta, f) map: log axes over the grid (delta in ms, f in Hz), the
+    Nyquist line f = 1/(2 delta) dashed white, and ``marks`` (label -> (delta [s], f [Hz]))
+    starred, as :func:`plot_sweep_map` and the live map of :mod:`~flexarm_lib.widgets` draw it."""
+    d_ms = np.asarray(d_ms, dtype=float)
+    frequency_hz = np.asarray(frequency_hz, dtype=float)
     if nyquist:
         dd = np.geomspace(d_ms.min(), d_ms.max(), 100)
         ax.plot(dd, 1e3 / (2 * dd), color="w", lw=1.2, ls="--")
-    if delta_limit is not None:
-        ax.axvline(delta_limit * 1e3, color=PALETTE[1], lw=1.0, ls=":")
     for name, (delta, f_hz) in (marks or {}).items():
         ax.plot(delta * 1e3, f_hz, marker="*", ms=11, color="w", mec="k", mew=0.8, ls="none")
         ax.annotate(name, (delta * 1e3, f_hz), xytext=(6, 2), textcoords="offset points",
@@ -232,11 +244,8 @@ def plot_sweep_map(result, metric: str, ax=None, scale: float = 1.0, label: str 
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlim(d_ms.min(), d_ms.max())
-    ax.set_ylim(result.frequency_hz.min(), result.frequency_hz.max())
+    ax.set_ylim(frequency_hz.min(), frequency_hz.max())
     ax.set_xlabel(r"$\delta$ [ms]")
-    ax.set_ylabel("f [Hz]")
-    ax.figure.colorbar(mesh, ax=ax, label=label or metric)
-    return ax
 
 
 def plot_error_law(amplitude: float, orders=(0, 1, 2), ax=None, x=None):

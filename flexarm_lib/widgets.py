@@ -25,7 +25,7 @@ from .exceptions import FlexarmError, UnknownSettingError
 from .metrics import validity_warnings
 from .modes import hub_beam_modes
 from .parameters import ArmParameters
-from .plots import plot_run, style
+from .plots import map_axes, plot_run, style
 from .scenarios import operating_points
 from .settings import setting_names
 
@@ -727,17 +727,7 @@ class MapExplorer(Explorer):
             self.meshes.append(mesh)
             self.grey.append(grey)
             self.fig.colorbar(mesh, ax=ax, label=label, pad=0.02)
-            dd = np.geomspace(d_ms.min(), d_ms.max(), 100)
-            ax.plot(dd, 1e3 / (2 * dd), color="w", lw=1.2, ls="--")
-            for name, (delta, f_hz) in operating_points().items():
-                ax.plot(delta * 1e3, f_hz, marker="*", ms=11, color="w", mec="k", mew=0.8, ls="none")
-                ax.annotate(name, (delta * 1e3, f_hz), xytext=(6, 2), textcoords="offset points",
-                            fontsize=8, color="w", fontweight="bold")
-            ax.set_xscale("log")
-            ax.set_yscale("log")
-            ax.set_xlim(d_ms.min(), d_ms.max())
-            ax.set_ylim(freqs.min(), freqs.max())
-            ax.set_xlabel(r"$\delta$ [ms]")
+            map_axes(ax, d_ms, freqs, operating_points())
         self.axes[0].set_ylabel("f [Hz]")
         self.limit_lines = [ax.axvline(1.0, color="#D55E00", lw=1.2, ls=":") for ax in self.axes]
         self.title = self.fig.suptitle("", fontsize=10)
