@@ -116,6 +116,15 @@
     0.5 N m sine cancelling the disturbance. Disturbance: the estimate on top of the true sine.
     Estimation error: within about plus or minus 7 mN m, its envelope pulsing twice per period
     of the disturbance. Running the notebook adds sliders and buttons that redraw it.
+  9ae0dae4: >-
+    Still of the live map before it runs: two maps side by side over the sampling period delta
+    (horizontal, 0.1 to 20 ms) and the disturbance frequency f (vertical, 0.5 to 40 Hz), log
+    scales, for SMCDE with k = 0.45 N m, a layer of 0.05, Taylor order 1 and a 0.5 N m sine; no
+    case diverged. Left, the estimation error over A: dark, near 1e-4, at small delta and low f,
+    rising along lines of constant f delta to about 1 in the top right corner. Right, the
+    vibration RMS: dark, about a micrometre, left of the dotted line at 2 Phi / (g k), about 3 ms,
+    and millimetres right of it, brightest near 10 Hz. The paper's two points (stars at 1 ms,
+    4.15 and 10 Hz) sit in the dark part of both. Running the notebook adds the sliders.
   820622c7: >-
     Log-log plot of the RMS estimation error divided by the amplitude A against omega delta in
     radians, from 1e-3 to about 5. Solid curves: the error law for Taylor orders 0, 1 and 2, and

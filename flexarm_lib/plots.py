@@ -221,7 +221,7 @@ def plot_sweep_map(result, metric: str, ax=None, scale: float = 1.0, label: str 
         ax.contourf(d_ms, result.frequency_hz, result.diverged.T.astype(float), levels=[0.5, 1.5],
                     colors="none", hatches=["xx"])
     if delta_limit is not None:
-        ax.axvline(delta_limit * 1e3, color=PALETTE[1], lw=1.0, ls=":")
+        ax.axvline(delta_limit * 1e3, color=PALETTE[1], lw=2.0, ls=":")
     map_axes(ax, d_ms, result.frequency_hz, marks, nyquist)
     ax.set_ylabel("f [Hz]")
     ax.figure.colorbar(mesh, ax=ax, label=label or metric)

@@ -706,6 +706,7 @@ class MapExplorer(Explorer):
         # the map's settings and outcome in words: what a screen reader reads, what a test waits on
         self.summary = W.HTML()
         self.summary.add_class("flexarm-map-summary")
+        self.image.add_class("flexarm-map-figure")
         self._build_figure()
         self.draw(**v)
 
@@ -729,7 +730,7 @@ class MapExplorer(Explorer):
             self.fig.colorbar(mesh, ax=ax, label=label, pad=0.02)
             map_axes(ax, d_ms, freqs, operating_points())
         self.axes[0].set_ylabel("f [Hz]")
-        self.limit_lines = [ax.axvline(1.0, color="#D55E00", lw=1.2, ls=":") for ax in self.axes]
+        self.limit_lines = [ax.axvline(1.0, color=PALETTE[1], lw=2.0, ls=":") for ax in self.axes]
         self.title = self.fig.suptitle("", fontsize=10)
 
     def render(self) -> bytes:
