@@ -25,7 +25,7 @@ from .exceptions import FlexarmError, UnknownSettingError
 from .metrics import validity_warnings
 from .modes import hub_beam_modes
 from .parameters import ArmParameters
-from .plots import map_axes, plot_run, style
+from .plots import PALETTE, map_axes, plot_run, style
 from .scenarios import operating_points
 from .settings import setting_names
 
