@@ -32,7 +32,7 @@ from .settings import setting_names
 __all__ = ["EstimatorExplorer", "NOT_RUNNING", "ExplorerWidget", "Explorer", "hub_inertia_view",
            "HubInertiaExplorer", "EXPLORER_DEFAULTS", "EXPLORER_T_FINAL",
            "EXPLORER_WINDOW", "slider_value", "explorer_run", "nice_limit",
-           "readable_unit", "explorer_title", "metrics_html", "DeltaFrequencyExplorer",
+           "readable_unit", "explorer_title", "metrics_html", "DeltaFrequencyExplorer", "EXPLORER_RANGES",
            "MapExplorer", "MAP_DEFAULTS", "map_grid", "map_run", "map_layer_limit",
            "explorer_page"]
 
@@ -287,6 +287,11 @@ class HubInertiaExplorer(Explorer):
 #: default slider values: the Fig. 5 experiment
 EXPLORER_DEFAULTS = {"delta_ms": 1.0, "frequency_hz": 4.15, "amplitude": 0.5, "taylor_order": 1,
                      "boundary": 0.05, "controller": "SMCDE"}
+#: the explorer's ranges, one source for its sliders and for explorer_run's checks (a value the
+#: sliders cannot reach is refused, not clipped by the widget without a word)
+EXPLORER_RANGES = {"delta_ms": (0.1, 20.0), "frequency_hz": (0.5, 40.0), "amplitude": (0.0, 1.0),
+                   "boundary": (0.0, 0.5), "taylor_order": (0, 3),
+                   "estimator_bandwidth": (10.0, 3000.0)}
 EXPLORER_T_FINAL = 2.0          # s: long enough for the estimator and a metric window
 EXPLORER_WINDOW = (1.0, 2.0)    # s
 _MAX_POINTS = 3000              # points per drawn line
@@ -326,11 +331,11 @@ def explorer_run(delta_ms: float = 1.0, frequency_hz: float = 4.15, amplitude: f
     frequency_hz : float
         Disturbance frequency [Hz], 0.5 .. 40.
     amplitude : float
-        Disturbance amplitude [N m], 0 .. 2.
+        Disturbance amplitude [N m], 0 .. 1 (the slider's range).
     taylor_order : int
         0 .. 3 (SMCDE only).
     boundary : float
-        Boundary-layer width; 0 means the signum.
+        Boundary-layer width, 0 .. 0.5; 0 means the signum.
     controller : str
         A name of :data:`~flexarm_lib.controllers.CONTROLLERS` ("SMC", "SMCDE", "SMCPE", "DOB",
         "ESO", "UDE", or one you registered).
@@ -343,16 +348,15 @@ def explorer_run(delta_ms: float = 1.0, frequency_hz: float = 4.15, amplitude: f
     """
     from .scenarios import run_scenario
 
-    checks = [("delta_ms", delta_ms, 0.1, 20.0), ("frequency_hz", frequency_hz, 0.5, 40.0),
-              ("amplitude", amplitude, 0.0, 2.0), ("boundary", boundary, 0.0, 5.0)]
-    values = {}
-    for name, value, lo, hi in checks:
-        values[name] = slider_value(name, value, lo, hi)
+    given = {"delta_ms": delta_ms, "frequency_hz": frequency_hz, "amplitude": amplitude,
+             "boundary": boundary}
+    values = {name: slider_value(name, value, *EXPLORER_RANGES[name]) for name, value in given.items()}
     delta_ms, frequency_hz, amplitude, boundary = (values[n] for n in
                                                   ("delta_ms", "frequency_hz", "amplitude", "boundary"))
     if estimator_bandwidth is not None:
-        estimator_bandwidth = slider_value("estimator_bandwidth", estimator_bandwidth, 10.0, 3000.0)
-    taylor_order = integer("taylor_order", taylor_order, 0, 3)
+        estimator_bandwidth = slider_value("estimator_bandwidth", estimator_bandwidth,
+                                           *EXPLORER_RANGES["estimator_bandwidth"])
+    taylor_order = integer("taylor_order", taylor_order, *EXPLORER_RANGES["taylor_order"])
     controller = choice("controller", controller, CONTROLLERS)
     delta = delta_ms * 1e-3
     n = int(EXPLORER_T_FINAL / delta)
@@ -443,24 +447,27 @@ class DeltaFrequencyExplorer(Explorer):
         super().__init__()
         v = {**EXPLORER_DEFAULTS, **initial}
         # the sliders' own ranges (a widget would clip a value outside them without a word)
-        for name, lo, hi in (("delta_ms", 0.1, 20.0), ("frequency_hz", 0.5, 40.0),
-                             ("amplitude", 0.0, 1.0), ("boundary", 0.0, 0.5)):
-            v[name] = slider_value(name, v[name], lo, hi)
+        for name in ("delta_ms", "frequency_hz", "amplitude", "boundary"):
+            v[name] = slider_value(name, v[name], *EXPLORER_RANGES[name])
         v["taylor_order"] = integer("taylor_order", v["taylor_order"], 0, 3)
         v["controller"] = choice("controller", v["controller"], CONTROLLERS)
         style = {"description_width": "initial"}
         cu = False
         self.controls = {
-            "delta_ms": W.FloatLogSlider(value=v["delta_ms"], base=10, min=-1, max=np.log10(20), step=0.02,
+            "delta_ms": W.FloatLogSlider(value=v["delta_ms"], base=10, min=np.log10(EXPLORER_RANGES["delta_ms"][0]),
+                                         max=np.log10(EXPLORER_RANGES["delta_ms"][1]), step=0.02,
                                          description="δ [ms]", readout_format=".3g",
                                          continuous_update=cu, style=style),
-            "frequency_hz": W.FloatSlider(value=v["frequency_hz"], min=0.5, max=40, step=0.05,
+            "frequency_hz": W.FloatSlider(value=v["frequency_hz"], min=EXPLORER_RANGES["frequency_hz"][0],
+                                          max=EXPLORER_RANGES["frequency_hz"][1], step=0.05,
                                           description="f [Hz]", continuous_update=cu, style=style),
-            "amplitude": W.FloatSlider(value=v["amplitude"], min=0, max=1.0, step=0.05,
+            "amplitude": W.FloatSlider(value=v["amplitude"], min=EXPLORER_RANGES["amplitude"][0],
+                                       max=EXPLORER_RANGES["amplitude"][1], step=0.05,
                                        description="A [N m]", continuous_update=cu, style=style),
             "taylor_order": W.IntSlider(value=v["taylor_order"], min=0, max=3, description="Taylor n",
                                         continuous_update=cu, style=style),
-            "boundary": W.FloatSlider(value=v["boundary"], min=0, max=0.5, step=0.005,
+            "boundary": W.FloatSlider(value=v["boundary"], min=EXPLORER_RANGES["boundary"][0],
+                                      max=EXPLORER_RANGES["boundary"][1], step=0.005,
                                       description="Φ (0 = sgn)", readout_format=".3f",
                                       continuous_update=cu, style=style),
             "controller": W.ToggleButtons(options=list(CONTROLLERS), value=v["controller"],
@@ -555,7 +562,8 @@ class EstimatorExplorer(DeltaFrequencyExplorer):
         initial.setdefault("controller", "ESO")
         super().__init__(estimator_bandwidth=estimator_bandwidth, **initial)   # the first run uses it
         self.controls["estimator_bandwidth"] = W.FloatLogSlider(
-            value=estimator_bandwidth, base=10, min=1, max=np.log10(3000), step=0.05,
+            value=estimator_bandwidth, base=10, min=np.log10(EXPLORER_RANGES["estimator_bandwidth"][0]),
+            max=np.log10(EXPLORER_RANGES["estimator_bandwidth"][1]), step=0.05,
             description="ω_b [rad/s]", readout_format=".3g", continuous_update=False,
             style={"description_width": "initial"})
         self.controls["estimator_bandwidth"].add_class("flexarm-estimator-bandwidth")

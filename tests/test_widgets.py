@@ -226,3 +226,23 @@ def test_estimator_explorer_runs_the_successors_with_their_knob():
     assert slow["est_error_rms"] > fast["est_error_rms"]          # the knob reaches the run
     with pytest.raises(ValueError, match="estimator_bandwidth"):
         explorer_run(controller="DOB", estimator_bandwidth=1e5)
+
+
+def test_explorer_accepts_exactly_what_its_sliders_reach():
+    """One range per setting: explorer_run refuses a value just beyond a slider's end and takes
+    the end itself; the ends are read from the widgets a student moves (issue 22 found the
+    checks at amplitude 2 and boundary 5 against sliders ending at 1.0 and 0.5)."""
+    from flexarm_lib.widgets import EstimatorExplorer
+    ex = EstimatorExplorer()
+    for name in ("delta_ms", "frequency_hz", "amplitude", "boundary", "estimator_bandwidth"):
+        w = ex.controls[name]
+        lo, hi = (10 ** w.min, 10 ** w.max) if hasattr(w, "base") else (w.min, w.max)
+        extra = {"controller": "ESO"} if name == "estimator_bandwidth" else {}
+        with pytest.raises(fl.FlexarmError, match=name):
+            explorer_run(**{name: hi * 1.01 + 1e-3}, **extra)
+        if lo > 0:
+            with pytest.raises(fl.FlexarmError, match=name):
+                explorer_run(**{name: lo * 0.99}, **extra)
+    w = ex.controls["taylor_order"]
+    with pytest.raises(fl.FlexarmError, match="taylor_order"):
+        explorer_run(taylor_order=w.max + 1)
