@@ -76,7 +76,9 @@ def closed_loop(controller, start: int, stop: int, measure, propagate, limit=Non
     start, stop : int
         The sample indices to run.
     measure, propagate : callables
-        The runner's plant: ``measure(m) -> state`` and ``propagate(m, u)``.
+        The runner's plant: ``measure(m) -> state`` and ``propagate(m, u)``; a propagator
+        that checks its own state may return True when it diverged (the fast path of
+        :func:`~flexarm_lib.simulator.simulate` records, propagates and checks in one call).
     limit : float, ndarray or None
         Actuator limit [N m]; None or inf: none.
     record, check : callables or None
@@ -100,7 +102,6 @@ def closed_loop(controller, start: int, stop: int, measure, propagate, limit=Non
             u = clipped
         if record is not None:
             record(m, u)
-        propagate(m, u)
-        if check is not None and check(m):
+        if propagate(m, u) or (check is not None and check(m)):
             return m
     return None

@@ -419,25 +419,23 @@ def _loop_decoupled(plant, controller, disc, W, x0, U, S, DE, DA, lim):
     rec_u, rec_s, rec_de, rec_da = Ul.append, Sl.append, DEl.append, DAl.append
     sense = X4.__getitem__
 
-    def record(k, u):
+    def advance(k, u):
+        # record, propagate and check in one call: three Python calls per sample cost the fast
+        # path about a fifth of its time
         rec_u(u)
         rec_s(controller.s)
         rec_de(controller.d_est)
         rec_da(controller.d_avg)
-
-    def propagate(k, u):
         x0_, x1, x2, x3 = X4[k]
         wk = w4[k]
-        X4.append((p00 * x0_ + p01 * x1 + p02 * x2 + p03 * x3 + g0 * u + wk[0],
-                   p10 * x0_ + p11 * x1 + p12 * x2 + p13 * x3 + g1 * u + wk[1],
-                   p20 * x0_ + p21 * x1 + p22 * x2 + p23 * x3 + g2 * u + wk[2],
-                   p30 * x0_ + p31 * x1 + p32 * x2 + p33 * x3 + g3 * u + wk[3]))
+        y0 = p00 * x0_ + p01 * x1 + p02 * x2 + p03 * x3 + g0 * u + wk[0]
+        y1 = p10 * x0_ + p11 * x1 + p12 * x2 + p13 * x3 + g1 * u + wk[1]
+        y2 = p20 * x0_ + p21 * x1 + p22 * x2 + p23 * x3 + g2 * u + wk[2]
+        y3 = p30 * x0_ + p31 * x1 + p32 * x2 + p33 * x3 + g3 * u + wk[3]
+        X4.append((y0, y1, y2, y3))
+        return not (-big < y0 < big and -big < y1 < big and -big < y2 < big and -big < y3 < big)
 
-    def check(k):
-        x0_, x1, x2, x3 = X4[k + 1]
-        return not (-big < x0_ < big and -big < x1 < big and -big < x2 < big and -big < x3 < big)
-
-    bad = closed_loop(controller, 0, N, sense, propagate, lim, record, check)
+    bad = closed_loop(controller, 0, N, sense, advance, lim)
     n = len(Ul)
     U[:n], S[:n], DE[:n], DA[:n] = Ul, Sl, DEl, DAl
     X = np.full((N + 1, plant.n_states), np.nan)
