@@ -1523,7 +1523,7 @@ def check_one_mode_observer(cls) -> Feedback:
             lib_dom = _dominant(plant, cm, _observer_case(modes, fields, delta, qd)[3], delta)
             if not _close(dom["rho"], lib_dom["rho"], 1e-6, 1e-9):
                 return Feedback(False, f"your observer runs like the library's, but the linear loop built "
-                                       f"from it by fl.loop_matrix has |lambda|max = {dom['rho']:.8f}, the "
+                                       f"from it by fl.loop_matrix has |z|max = {dom['rho']:.8f}, the "
                                        f"library's {lib_dom['rho']:.8f}: the loop cannot see all of your "
                                        "observer's state. Keep it in the attributes listed in memory "
                                        "(xhat for the estimate).", ex)
@@ -1531,5 +1531,5 @@ def check_one_mode_observer(cls) -> Feedback:
     return Feedback(True, f"your observer's gain is the steady-state Kalman gain, and SMCDE runs with it in "
                           f"fl.simulate like the library's loop, sample by sample, on {len(_OBS_CASES)} cases "
                           f"(one- and three-mode plants, three periods, a torque limit); its linear loop "
-                          f"has the library's |lambda|max = {first_rho['rho']:.5f} at {first_rho['hz']:.2f} Hz.",
+                          f"has the library's |z|max = {first_rho['rho']:.5f} at {first_rho['hz']:.2f} Hz.",
                     ex)
