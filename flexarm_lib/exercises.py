@@ -160,6 +160,18 @@ class _Session:
         self.exercise, self.calls, self.seconds = exercise, 0, 0.0
 
 
+
+def _not_an_answer(ex: str, answer, kind: str = "function", name: str | None = None):
+    """The first check of every checker: None when ``answer`` is a callable to run, else the
+    feedback (not written yet; or a value where the function or class itself was wanted)."""
+    if answer is None:
+        return _not_implemented(ex, f"the {kind}")
+    if callable(answer):
+        return None
+    which = f" ({name}, without brackets)" if name else ""
+    what = f"a {type(answer).__name__}" if kind == "function" else _a(type(answer).__name__)
+    return Feedback(False, f"give the {kind} itself{which}, not {what}.", ex)
+
 def _student_frame(exc: BaseException):
     """The deepest traceback frame outside the library, numpy/scipy and the standard library:
     the line of the student's code that raised (None if there is none)."""
@@ -416,11 +428,9 @@ def check_characteristic_function(f) -> Feedback:
     of the usual mistakes at every r is named.
     """
     ex = "1.2"
-    if f is None:
-        return _not_implemented(ex, "the function")
-    if not callable(f):
-        return Feedback(False, f"give the function itself (my_characteristic, without brackets), "
-                               f"not a {type(f).__name__}.", ex)
+    problem = _not_an_answer(ex, f, name="my_characteristic")
+    if problem:
+        return problem
     for r in _CHAR_RATIOS:
         expected = characteristic_roots(r, 4)
         try:
@@ -465,10 +475,9 @@ def check_state_space(f) -> Feedback:
     relative); the shapes and frequencies come from ``hub_beam_modes(params, n_modes)``.
     """
     ex = "2.1"
-    if f is None:
-        return _not_implemented(ex, "the function")
-    if not callable(f):
-        return Feedback(False, f"give the function itself, not a {type(f).__name__}.", ex)
+    problem = _not_an_answer(ex, f)
+    if problem:
+        return problem
     for name in ("table1_calibrated", "table1"):
         params = load_parameters(name)
         for n in (1, 2, 3):
@@ -687,10 +696,9 @@ def check_disturbance_average(f) -> Feedback:
     to 1e-9 relative.
     """
     ex = "4.2"
-    if f is None:
-        return _not_implemented(ex, "the function")
-    if not callable(f):
-        return Feedback(False, f"give the function itself, not a {type(f).__name__}.", ex)
+    problem = _not_an_answer(ex, f)
+    if problem:
+        return problem
     names = "(s, s_prev, u_prev, u_eq, u_eq_prev, g, delta)"
     for case in _average_cases():
         args, expected = case[:7], case[7]
@@ -774,10 +782,9 @@ def check_extrapolation(f) -> Feedback:
     student gets a copy of each history (a function that changes it in place changes nothing).
     """
     ex = "4.3"
-    if f is None:
-        return _not_implemented(ex, "the function")
-    if not callable(f):
-        return Feedback(False, f"give the function itself, not a {type(f).__name__}.", ex)
+    problem = _not_an_answer(ex, f)
+    if problem:
+        return problem
     results, first_fail = {}, None
     for order in range(4):
         w = extrapolation_weights(order)
@@ -889,10 +896,9 @@ def check_error_law(f) -> Feedback:
     :func:`~flexarm_lib.errorlaw.estimation_error_law` to 1e-6 relative, for omega delta from
     6e-4 to 1.6 rad and orders 0 to 3."""
     ex = "5.2"
-    if f is None:
-        return _not_implemented(ex, "the function")
-    if not callable(f):
-        return Feedback(False, f"give the function itself, not a {type(f).__name__}.", ex)
+    problem = _not_an_answer(ex, f)
+    if problem:
+        return problem
     for A, w, d, n in _LAW_CASES:
         out, err = _call(f, (A, w, d, n))
         where = f"A = {A} N m, omega = {w:.6g} rad/s, delta = {d * 1e3:g} ms, order {n}"
@@ -958,10 +964,9 @@ def check_surface_design(f) -> Feedback:
     checker's own copy of the requested poles to 1e-6 relative.
     """
     ex = "6.1"
-    if f is None:
-        return _not_implemented(ex, "the function")
-    if not callable(f):
-        return Feedback(False, f"give the function itself, not a {type(f).__name__}.", ex)
+    problem = _not_an_answer(ex, f)
+    if problem:
+        return problem
     for model, poles, c2 in _design_cases():
         out, err = _call(f, (model, list(poles), c2))
         if err:
@@ -1041,10 +1046,9 @@ def check_eso_gains(f) -> Feedback:
     the gains drive the library's ESO update on a constant disturbance, which must converge.
     """
     ex = "7.5"
-    if f is None:
-        return _not_implemented(ex, "the function")
-    if not callable(f):
-        return Feedback(False, f"give the function itself, not a {type(f).__name__}.", ex)
+    problem = _not_an_answer(ex, f)
+    if problem:
+        return problem
 
     def gains(p, gd):
         out, err = _call(f, (p, gd))
@@ -1137,11 +1141,9 @@ def check_smcde_step(cls) -> Feedback:
     are named.
     """
     ex = "4.5"
-    if cls is None:
-        return _not_implemented(ex, "the class")
-    if not callable(cls):
-        return Feedback(False, f"give the class itself (MySMCDE, without brackets), not "
-                               f"{_a(type(cls).__name__)}.", ex)
+    problem = _not_an_answer(ex, cls, kind="class", name="MySMCDE")
+    if problem:
+        return problem
     for k, boundary, delta, order, limit in _STEP_CASES:
         setting = (f"k = {k} N m, boundary = {boundary}, delta = {delta * 1e3:g} ms, taylor_order = "
                    f"{order}" + ("" if limit is None else f", torque limit {limit} N m"))
@@ -1445,11 +1447,9 @@ def check_one_mode_observer(cls) -> Feedback:
     with the student's observer must be the library loop's.
     """
     ex = "7.3"
-    if cls is None:
-        return _not_implemented(ex, "the class")
-    if not callable(cls):
-        return Feedback(False, f"give the class itself (MyObserver, without brackets), not "
-                               f"{_a(type(cls).__name__)}.", ex)
+    problem = _not_an_answer(ex, cls, kind="class", name="MyObserver")
+    if problem:
+        return problem
     first_rho = None
     for i, (modes, fields, delta, qd, limit) in enumerate(_OBS_CASES):
         plant, cm, spec, ref, x0 = _observer_case(modes, fields, delta, qd)

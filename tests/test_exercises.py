@@ -897,3 +897,16 @@ def test_one_mode_observer_stub_types_and_exceptions():
     for odd in (42, "MyObserver", lambda *a: object(), lambda *a: None):
         fb = ex.check_one_mode_observer(odd)
         assert isinstance(fb, ex.Feedback) and not fb.passed
+
+
+@pytest.mark.parametrize("name", ["check_characteristic_function", "check_state_space",
+                                  "check_disturbance_average", "check_extrapolation",
+                                  "check_error_law", "check_surface_design", "check_eso_gains",
+                                  "check_smcde_step", "check_one_mode_observer"])
+def test_every_checker_first_asks_for_the_callable_itself(name):
+    """The shared first check (_not_an_answer): nothing yet, or a value instead of the function
+    or class, is feedback, never a crash."""
+    check = getattr(fl.exercises, name)
+    assert "not yet implemented" in str(check(None)).lower()
+    fb = check(3)
+    assert not fb.passed and "itself" in str(fb) and "int" in str(fb)
